@@ -1,6 +1,6 @@
 // Latency, per-stage cost, peak memory and IoU of the analytical segmenter, per mode.
 //
-//   bench_analytical [DIR] [--mode M]... [--repeat R] [--threads T] [--limit N]
+//   bench_analytical [DIR] [--mode M]... [--config FILE.yaml]... [--repeat R] [--threads T] [--limit N]
 //                    [--scene S --count N] [--dump OUT]
 //
 // DIR: a directory of labelled PCD scans (fields x y z label). Without DIR, `--count` scans of
@@ -45,7 +45,7 @@ double percentile(std::vector<double> v, double q) {
 
 int usage() {
   std::fprintf(stderr,
-               "usage: bench_analytical [DIR] [--mode M]... [--repeat R] [--threads T] [--limit N] "
+               "usage: bench_analytical [DIR] [--mode M]... [--config FILE.yaml]... [--repeat R] [--threads T] [--limit N] "
                "[--scene S] [--count N] [--dump OUT]\n");
   return 2;
 }
@@ -54,7 +54,8 @@ int usage() {
 
 int main(int argc, char** argv) try {
   std::string dir, scene = "ortho-test", dump;
-  std::vector<std::string> modes;
+  // Runs in the order given: a mode name's preset, or a YAML config file (labelled by its stem).
+  std::vector<std::pair<std::string, AnalyticalConfig>> runs;
   int repeat = 3, threads = 0;
   std::size_t limit = 0, count = 20;
   for (int i = 1; i < argc; ++i) {
@@ -63,7 +64,13 @@ int main(int argc, char** argv) try {
       if (i + 1 >= argc) throw InputError(a + ": missing value");
       return argv[++i];
     };
-    if (a == "--mode") modes.push_back(next());
+    if (a == "--mode") {
+      const std::string mode = next();
+      runs.emplace_back(mode, analytical_config_for_mode(mode));
+    } else if (a == "--config") {
+      const fs::path file = next();
+      runs.emplace_back(file.stem().string(), load_analytical_config(file));
+    }
     else if (a == "--repeat") repeat = std::max(1, std::atoi(next().c_str()));
     else if (a == "--threads") threads = std::atoi(next().c_str());
     else if (a == "--limit") limit = std::size_t(std::atoll(next().c_str()));
@@ -74,7 +81,8 @@ int main(int argc, char** argv) try {
     else if (!a.empty() && a[0] != '-' && dir.empty()) dir = a;
     else return usage();
   }
-  if (modes.empty()) modes = analytical_mode_names();
+  if (runs.empty())
+    for (const auto& mode : analytical_mode_names()) runs.emplace_back(mode, analytical_config_for_mode(mode));
   std::unique_ptr<tbb::global_control> gc;
   if (threads > 0) gc = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
 
@@ -95,8 +103,8 @@ int main(int argc, char** argv) try {
   std::printf("%zu scans, repeat %d, threads %s\n", files.size(), repeat,
               threads > 0 ? std::to_string(threads).c_str() : "all");
   std::printf("%-20s %8s %8s %9s %9s  per-stage median ms\n", "mode", "mIoU", "pooled", "med_ms", "p95_ms");
-  for (const auto& mode : modes) {
-    AnalyticalSegmenter seg(analytical_config_for_mode(mode));
+  for (const auto& [mode, config] : runs) {
+    AnalyticalSegmenter seg(config);
     std::vector<Confusion> per_cloud;
     std::map<std::string, std::vector<double>> stage;
     std::vector<std::string> order;

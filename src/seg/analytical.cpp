@@ -233,16 +233,26 @@ AnalyticalResult AnalyticalSegmenter::segment(std::span<const Eigen::Vector3f> p
         for (std::int32_t m : members) vote[std::size_t(m)] = kind == RegionKind::BarFace ? 1 : 0;
       }
       // Points in no decisive region: majority of decided neighbours, else the coarse decision.
-      for (int round = 0; round < c.vote_rounds; ++round) {
-        std::vector<std::int8_t> next = vote;
-        for (std::size_t i = 0; i < n; ++i) {
-          if (!valid[i] || vote[i] >= 0) continue;
+      // Rounds are synchronous (a round sees only the previous round's votes); only the points
+      // still undecided are visited, a few percent of the scan after the first round.
+      std::vector<std::int32_t> pending;
+      for (std::size_t i = 0; i < n; ++i)
+        if (valid[i] && vote[i] < 0) pending.push_back(std::int32_t(i));
+      std::vector<std::pair<std::int32_t, std::int8_t>> decided;
+      for (int round = 0; round < c.vote_rounds && !pending.empty(); ++round) {
+        decided.clear();
+        std::size_t still = 0;
+        for (const std::int32_t pi : pending) {
+          const auto i = std::size_t(pi);
           int yes = 0, no = 0;
           for (std::int32_t j : lists.of(i)) {
             if (vote[std::size_t(j)] == 1) ++yes;
             else if (vote[std::size_t(j)] == 0) ++no;
           }
-          if (yes + no == 0) continue;
+          if (yes + no == 0) {
+            pending[still++] = pi;
+            continue;
+          }
           // Next to a bar face and not lying like the support (normal off the plane normal, or
           // clearly above it): the edge of a bar, whose neighbourhood straddles two faces and so
           // joined neither; otherwise the majority decides.
@@ -250,9 +260,10 @@ AnalyticalResult AnalyticalSegmenter::segment(std::span<const Eigen::Vector3f> p
           const bool ground_like = res.plane_found && ni.allFinite() &&
                                    std::abs(ni.dot(res.plane.head<3>())) > 0.9f &&
                                    std::abs(plane_distance(res.plane, points[i])) < 2 * c.coplanar_tolerance;
-          next[i] = (yes > no || (yes > 0 && !ground_like)) ? 1 : 0;
+          decided.emplace_back(pi, (yes > no || (yes > 0 && !ground_like)) ? 1 : 0);
         }
-        vote.swap(next);
+        pending.resize(still);
+        for (const auto& [i, v] : decided) vote[std::size_t(i)] = v;
       }
       for (std::size_t i = 0; i < n; ++i)
         if (valid[i] && vote[i] >= 0) res.pred[i] = std::uint8_t(vote[i]);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <nanoflann.hpp>
 
@@ -30,6 +31,36 @@ struct CloudAdaptor {
 };
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>, CloudAdaptor,
                                                  3, std::uint32_t>;
+
+/// Median angular pitch between vertically and horizontally adjacent pixels, (row, column), each
+/// relative to their mean (so only the ratio matters); (1, 1) where too few pairs are found.
+/// Measured on the padded image (row stride pw, w padding pixels) at a sparse grid of pixels.
+Eigen::Vector2f pixel_pitch(const std::vector<float>& xs, const std::vector<float>& ys, const std::vector<float>& zs,
+                            int pw, int w, int width, int height) {
+  std::vector<float> along[2];
+  const int step_r = std::max(1, height / 16), step_c = std::max(1, width / 64);
+  for (int r = 0; r + 1 < height; r += step_r)
+    for (int c = 0; c + 1 < width; c += step_c) {
+      const std::size_t q = std::size_t(r + w) * pw + (c + w);
+      const Eigen::Vector3f p(xs[q], ys[q], zs[q]);
+      const float range = p.norm();
+      if (!(range > 0)) continue;
+      for (int dir = 0; dir < 2; ++dir) {
+        const std::size_t o = dir == 0 ? q + std::size_t(pw) : q + 1;
+        const float d = (Eigen::Vector3f(xs[o], ys[o], zs[o]) - p).norm() / range;
+        if (std::isfinite(d) && d > 0) along[dir].push_back(d);
+      }
+    }
+  if (along[0].size() < 32 || along[1].size() < 32) return {1.0f, 1.0f};
+  float med[2];
+  for (int dir = 0; dir < 2; ++dir) {
+    auto mid = along[dir].begin() + std::ptrdiff_t(along[dir].size() / 2);
+    std::nth_element(along[dir].begin(), mid, along[dir].end());
+    med[dir] = *mid;
+  }
+  const float mean = 0.5f * (med[0] + med[1]);
+  return {med[0] / mean, med[1] / mean};
+}
 
 }  // namespace
 
@@ -119,20 +150,22 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
       xs[q] = points[j].x(), ys[q] = points[j].y(), zs[q] = points[j].z();
       ids[q] = std::int32_t(j);
     }
-  // Window offsets nearest first (in pixels), so the first k candidates are usually the final
-  // ones and the top-k insertion rarely shifts. The centre (offset 0) is left out: the point
-  // itself is always first.
+  // Window offsets nearest first, so that the first k - 1 candidates are usually the final ones
+  // and replacements are rare. "Nearest" is measured with the image's own pixel pitch: an OS1-128
+  // has rows twice as close as its columns (0.35 deg against 0.7 deg), so a pixel two rows away
+  // is about as near as one a column away. The centre (offset 0) is left out: the point itself is
+  // always first.
+  const Eigen::Vector2f pitch = pixel_pitch(xs, ys, zs, pw, w, width, height);
   struct Offset {
     std::ptrdiff_t padded;  // into xs/ys/zs
-    int dr, dc;
+    float d2;               // squared angular distance, in units of the pitch
   };
   std::vector<Offset> spiral;
   for (int dr = -w; dr <= w; ++dr)
     for (int dc = -w; dc <= w; ++dc)
-      if (dr != 0 || dc != 0) spiral.push_back({std::ptrdiff_t(dr) * pw + dc, dr, dc});
-  std::stable_sort(spiral.begin(), spiral.end(), [](const Offset& a, const Offset& b) {
-    return a.dr * a.dr + a.dc * a.dc < b.dr * b.dr + b.dc * b.dc;
-  });
+      if (dr != 0 || dc != 0)
+        spiral.push_back({std::ptrdiff_t(dr) * pw + dc, (dr * pitch.x()) * (dr * pitch.x()) + (dc * pitch.y()) * (dc * pitch.y())});
+  std::stable_sort(spiral.begin(), spiral.end(), [](const Offset& a, const Offset& b) { return a.d2 < b.d2; });
   const std::size_t ns = spiral.size();
   std::vector<std::ptrdiff_t> offs(ns);
   for (std::size_t s = 0; s < ns; ++s) offs[s] = spiral[s].padded;
@@ -140,8 +173,8 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
   // for a fixed offset the block's neighbours are contiguous, so the loop vectorizes.
   constexpr int kBlock = 64;
   tbb::parallel_for(tbb::blocked_range<int>(0, height, 4), [&](const tbb::blocked_range<int>& rows) {
-    std::vector<float> dist(std::size_t(k) + 1), cand_d(ns), block_d(ns * kBlock);
-    std::vector<std::int32_t> cand_s(ns);  // padded offset of each candidate
+    std::vector<float> block_d(ns * kBlock);
+    std::vector<std::uint64_t> key(std::size_t(k) + 1);  // (distance bits, spiral rank) of each kept point
     for (int r = rows.begin(); r < rows.end(); ++r) {
       const float* X = xs.data() + std::size_t(r + w) * pw + w;
       const float* Y = ys.data() + std::size_t(r + w) * pw + w;
@@ -161,35 +194,48 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
         }
       for (int c = c0; c < c0 + nb; ++c) {
         if (std::isnan(X[c])) continue;  // not selected
-        // Candidates within the radius, in spiral order, compacted without branches (a NaN
-        // distance, i.e. no point there, fails the test).
-        std::size_t nc = 0;
+        // The k - 1 nearest window points within the radius (a NaN distance, no point there,
+        // fails the test), ties in spiral order. The list is filled in spiral order, then a later
+        // candidate replaces the current worst one when it is strictly nearer. Each kept point
+        // has a key (distance bits, spiral rank): non-negative floats order like their bit
+        // patterns, so the worst is a branch-free integer maximum, and the worst among equal
+        // distances is the latest in spiral order, as a stable sort would leave it. No sorting:
+        // every user of the lists needs the set, not its order, and the insertion sort this
+        // replaces was the hottest loop of the method.
         const float* D = block_d.data() + (c - c0);
-        for (std::size_t s = 0; s < ns; ++s) {
-          const float d = D[s * kBlock];
-          cand_d[nc] = d;
-          cand_s[nc] = std::int32_t(offs[s]);
-          nc += d <= max_d2;
-        }
-        // The k - 1 nearest candidates, ties in spiral order (a stable partial sort).
         const std::size_t i = std::size_t(r) * width + c;
         std::int32_t* idx = out.index.data() + i * std::size_t(k);
-        idx[0] = std::int32_t(i);
-        dist[0] = -1.0f;  // the point itself: nothing displaces it (and k = 1 keeps only it)
-        int n = 1;
-        auto insert = [&](int j, float d, std::int32_t off) {
-          while (j > 1 && dist[std::size_t(j) - 1] > d) {
-            dist[std::size_t(j)] = dist[std::size_t(j) - 1];
-            idx[j] = idx[j - 1];
-            --j;
-          }
-          dist[std::size_t(j)] = d;
-          idx[j] = I[c + off];
+        idx[0] = std::int32_t(i);  // the point itself, always first
+        auto key_of = [&](float d, std::size_t s) {
+          std::uint32_t bits;
+          std::memcpy(&bits, &d, sizeof bits);
+          return (std::uint64_t(bits) << 32) | std::uint64_t(s);
         };
-        std::size_t t = 0;
-        for (; t < nc && n < k; ++t) insert(n++, cand_d[t], cand_s[t]);  // filling up
-        for (; t < nc; ++t)
-          if (cand_d[t] < dist[std::size_t(k) - 1]) insert(k - 1, cand_d[t], cand_s[t]);
+        int n = 1;
+        std::size_t s = 0;
+        for (; s < ns && n < k; ++s) {
+          const float d = D[s * kBlock];
+          if (!(d <= max_d2)) continue;
+          key[std::size_t(n)] = key_of(d, s);
+          idx[n++] = I[c + offs[s]];
+        }
+        if (s < ns) {
+          auto worst_slot = [&] {
+            int w = 1;
+            for (int j = 2; j < k; ++j) w = key[std::size_t(j)] > key[std::size_t(w)] ? j : w;
+            return w;
+          };
+          int worst = worst_slot();
+          for (; s < ns; ++s) {
+            const float d = D[s * kBlock];
+            if (!(d <= max_d2)) continue;
+            const std::uint64_t ks = key_of(d, s);
+            if (ks >= key[std::size_t(worst)]) continue;
+            key[std::size_t(worst)] = ks;
+            idx[worst] = I[c + offs[s]];
+            worst = worst_slot();
+          }
+        }
         out.count[i] = std::uint16_t(n);
       }
       }

@@ -3,11 +3,11 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
 #include <string>
 
+#include "symmetric_eigen3.hpp"
 #include "trussseg/core/error.hpp"
 
 namespace trussseg {
@@ -52,7 +52,8 @@ Normals normals_from_neighbourhoods(std::span<const Eigen::Vector3f> points, con
       if (nb.size() < 3) continue;
       // Centring on the point itself keeps the sums at the centimetre scale of the neighbourhood,
       // so single precision accumulates them without losing the spread that defines the normal
-      // (raw coordinates tens of metres away would); the eigen-solver then runs in double.
+      // (raw coordinates tens of metres away would); the solver falls back to double precision
+      // only where eigenvalues nearly coincide (see symmetric_eigen3.hpp).
       const Eigen::Vector3f origin = points[i];
       float sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
       for (std::int32_t j : nb) {
@@ -61,24 +62,23 @@ Normals normals_from_neighbourhoods(std::span<const Eigen::Vector3f> points, con
         sxx += d.x() * d.x(), sxy += d.x() * d.y(), sxz += d.x() * d.z();
         syy += d.y() * d.y(), syz += d.y() * d.z(), szz += d.z() * d.z();
       }
-      const double inv = 1.0 / double(nb.size());
-      const double mx = sx * inv, my = sy * inv, mz = sz * inv;
-      Eigen::Matrix3d cov;
+      const float inv = 1.0f / float(nb.size());
+      const float mx = sx * inv, my = sy * inv, mz = sz * inv;
+      Eigen::Matrix3f cov;
       cov(0, 0) = sxx * inv - mx * mx, cov(0, 1) = sxy * inv - mx * my, cov(0, 2) = sxz * inv - mx * mz;
       cov(1, 1) = syy * inv - my * my, cov(1, 2) = syz * inv - my * mz, cov(2, 2) = szz * inv - mz * mz;
       cov(1, 0) = cov(0, 1), cov(2, 0) = cov(0, 2), cov(2, 1) = cov(1, 2);
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-      es.computeDirect(cov);
-      const Eigen::Vector3d ev = es.eigenvalues().cwiseMax(0.0);  // ascending
-      const double total = ev.sum();
-      Eigen::Vector3f normal = es.eigenvectors().col(0).cast<float>();
+      const detail::SymmetricEigen3 es = detail::symmetric_eigen3(cov, main_axis != nullptr);
+      const Eigen::Vector3f& ev = es.values;  // ascending
+      const float total = ev.sum();
+      Eigen::Vector3f normal = es.smallest;
       if (!(total > 0) || !normal.allFinite() || normal.squaredNorm() < 0.5f) continue;
       normal.normalize();
       if (normal.dot(viewpoint - points[i]) < 0) normal = -normal;
       out.normal[i] = normal;
-      out.curvature[i] = float(ev[0] / total);
-      if (spread_ratio) (*spread_ratio)[i] = ev[2] > 0 ? float(ev[1] / ev[2]) : 0.0f;
-      if (main_axis) (*main_axis)[i] = es.eigenvectors().col(2).cast<float>();
+      out.curvature[i] = ev[0] / total;
+      if (spread_ratio) (*spread_ratio)[i] = ev[2] > 0 ? ev[1] / ev[2] : 0.0f;
+      if (main_axis) (*main_axis)[i] = es.largest;
     }
   });
   return out;

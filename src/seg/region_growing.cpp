@@ -60,16 +60,19 @@ Regions grow_regions(const Normals& normals, const NeighbourLists& neighbours, c
   for (std::int32_t i : order) segment[std::size_t(i)] = -1;
   Regions out;
   out.label.assign(n, -1);
-  std::vector<std::int32_t> queue, members;
+  // PCL's queue of points to grow from is the members list without the points whose curvature
+  // stops growth (the seed always grows), in the same order: one list serves as both.
+  std::vector<std::int32_t> members;
+  members.reserve(n);
   std::int32_t next = 0;
   for (std::int32_t seed : order) {
     if (segment[std::size_t(seed)] >= 0) continue;
     const std::int32_t id = next++;
     segment[std::size_t(seed)] = id;
     members.assign(1, seed);
-    queue.assign(1, seed);
-    for (std::size_t q = 0; q < queue.size(); ++q) {
-      const std::int32_t cur = queue[q];
+    for (std::size_t q = 0; q < members.size(); ++q) {
+      const std::int32_t cur = members[q];
+      if (q > 0 && !(normals.curvature[std::size_t(cur)] < config.curvature_threshold)) continue;
       const Eigen::Vector3f& nc = normals.normal[std::size_t(cur)];
       for (std::int32_t nb : neighbours.of(std::size_t(cur))) {
         if (nb < 0 || segment[std::size_t(nb)] >= 0) continue;
@@ -77,7 +80,6 @@ Regions grow_regions(const Normals& normals, const NeighbourLists& neighbours, c
         if (std::abs(nc.dot(nn)) < cos_thr) continue;
         segment[std::size_t(nb)] = id;
         members.push_back(nb);
-        if (normals.curvature[std::size_t(nb)] < config.curvature_threshold) queue.push_back(nb);
       }
     }
     const auto size = std::int64_t(members.size());

@@ -16,8 +16,9 @@
 
 namespace trussseg {
 
-/// Fixed-stride neighbour lists. Point i's neighbours are index[i*k .. i*k + count[i]), ordered by
-/// increasing distance; the point itself is included (first), as in PCL's k search.
+/// Fixed-stride neighbour lists. Point i's neighbours are index[i*k .. i*k + count[i]); the point
+/// itself is included and first, as in PCL's k search. The others are in increasing distance from
+/// the k-d tree and in no particular order from the range image: every user needs the set alone.
 struct NeighbourLists {
   int k = 0;
   std::vector<std::int32_t> index;
