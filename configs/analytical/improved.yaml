@@ -14,6 +14,7 @@ plane_to_densest_layer: true  # improved: move the plane onto the densest layer 
 normals_k: 10  # neighbours (point included) for normals and region growing
 normals_window: 2  # organized input: half-size of the neighbour window (pixels)
 normals_max_distance: 0.5  # organized input: farthest window neighbour (m)
+normals_window_candidates: 14  # organized input: search only this many angularly nearest window pixels (0 = whole window)
 rg_smoothness_deg: 8.0  # max angle between neighbouring normals in a region (deg)
 rg_curvature_threshold: 0.05  # curvature above which a point does not propagate
 rg_min_cluster_size: 8  # smaller regions are dropped (points)

@@ -170,6 +170,7 @@ AnalyticalResult AnalyticalSegmenter::segment(std::span<const Eigen::Vector3f> p
     nc.k = c.normals_k;
     nc.window = c.normals_window;
     nc.max_distance = c.normals_max_distance;
+    nc.window_candidates = c.normals_window_candidates;
     lists = normal_neighbourhoods(points, domain, nc, width, height);
     lists_cover_all = &domain == &valid;
     std::vector<float> spread;

@@ -39,6 +39,8 @@ const std::vector<Field>& fields() {
       {"normals_k", &C::normals_k, "neighbours (point included) for normals and region growing"},
       {"normals_window", &C::normals_window, "organized input: half-size of the neighbour window (pixels)"},
       {"normals_max_distance", &C::normals_max_distance, "organized input: farthest window neighbour (m)"},
+      {"normals_window_candidates", &C::normals_window_candidates,
+       "organized input: search only this many angularly nearest window pixels (0 = whole window)"},
       {"rg_smoothness_deg", &C::rg_smoothness_deg, "max angle between neighbouring normals in a region (deg)"},
       {"rg_curvature_threshold", &C::rg_curvature_threshold, "curvature above which a point does not propagate"},
       {"rg_min_cluster_size", &C::rg_min_cluster_size, "smaller regions are dropped (points)"},
@@ -107,7 +109,10 @@ AnalyticalConfig analytical_config_for_mode(std::string_view mode) {
     c.rg_smoothness_deg = 8.0f;
     c.rg_min_cluster_size = 8;
     c.vote_rounds = 4;
-    c.normals_window = 2;  // 5x5 pixels: as accurate here as 7x7 and half the distance tests
+    // 5x5 pixels, of which the 14 angularly nearest (rows +-2 by columns +-1 on an OS1-128): more
+    // accurate here than the whole 5x5 or 7x7 window, and fewer distance tests.
+    c.normals_window = 2;
+    c.normals_window_candidates = 14;
     // Density: 8 others within 0.25 m up to 5 m, then falling with range^2. 8 < normals_k, so
     // the normals' neighbour lists settle most points without an exact count.
     c.density_min_neighbours = 8;
@@ -217,6 +222,7 @@ void validate(const AnalyticalConfig& c) {
   if (c.ransac_score_sample < 0) fail("ransac_score_sample", "must be >= 0");
   if (c.normals_k < 3 || c.normals_k > 1024) fail("normals_k", "must be in [3, 1024]");
   if (c.normals_window < 1 || c.normals_window > 64) fail("normals_window", "must be in [1, 64]");
+  if (c.normals_window_candidates < 0) fail("normals_window_candidates", "must be >= 0 (0 = whole window)");
   positive(c.normals_max_distance, "normals_max_distance");
   if (!(c.rg_smoothness_deg >= 0 && c.rg_smoothness_deg <= 180)) fail("rg_smoothness_deg", "must be in [0, 180]");
   if (!(c.rg_curvature_threshold >= 0) || !std::isfinite(c.rg_curvature_threshold))

@@ -32,23 +32,22 @@ struct CloudAdaptor {
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, CloudAdaptor>, CloudAdaptor,
                                                  3, std::uint32_t>;
 
-/// Median angular pitch between vertically and horizontally adjacent pixels, (row, column), each
-/// relative to their mean (so only the ratio matters); (1, 1) where too few pairs are found.
+/// Median angle between the rays of vertically and of horizontally adjacent pixels, (row,
+/// column), each divided by their mean (only the ratio matters); (1, 1) where too few pairs are
+/// found. Ray directions do not depend on the surfaces hit, so this is the sensor's own pitch.
 /// Measured on the padded image (row stride pw, w padding pixels) at a sparse grid of pixels.
 Eigen::Vector2f pixel_pitch(const std::vector<float>& xs, const std::vector<float>& ys, const std::vector<float>& zs,
                             int pw, int w, int width, int height) {
   std::vector<float> along[2];
   const int step_r = std::max(1, height / 16), step_c = std::max(1, width / 64);
+  auto ray = [&](std::size_t q) { return Eigen::Vector3f(xs[q], ys[q], zs[q]).normalized(); };
   for (int r = 0; r + 1 < height; r += step_r)
     for (int c = 0; c + 1 < width; c += step_c) {
       const std::size_t q = std::size_t(r + w) * pw + (c + w);
-      const Eigen::Vector3f p(xs[q], ys[q], zs[q]);
-      const float range = p.norm();
-      if (!(range > 0)) continue;
+      const Eigen::Vector3f u = ray(q);
       for (int dir = 0; dir < 2; ++dir) {
-        const std::size_t o = dir == 0 ? q + std::size_t(pw) : q + 1;
-        const float d = (Eigen::Vector3f(xs[o], ys[o], zs[o]) - p).norm() / range;
-        if (std::isfinite(d) && d > 0) along[dir].push_back(d);
+        const float chord = (ray(dir == 0 ? q + std::size_t(pw) : q + 1) - u).norm();  // ~ the angle
+        if (std::isfinite(chord) && chord > 0) along[dir].push_back(chord);
       }
     }
   if (along[0].size() < 32 || along[1].size() < 32) return {1.0f, 1.0f};
@@ -116,6 +115,7 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
     throw InputError("neighbourhood: mask size differs from the point count");
   if (window.half_window < 1 || window.half_window > 64)
     throw InputError("neighbourhood: half_window must be in [1, 64]");
+  if (window.max_candidates < 0) throw InputError("neighbourhood: max_candidates must be >= 0 (0 = whole window)");
   NeighbourLists out;
   out.k = k;
   out.index.assign(points.size() * std::size_t(k), -1);
@@ -150,11 +150,11 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
       xs[q] = points[j].x(), ys[q] = points[j].y(), zs[q] = points[j].z();
       ids[q] = std::int32_t(j);
     }
-  // Window offsets nearest first, so that the first k - 1 candidates are usually the final ones
-  // and replacements are rare. "Nearest" is measured with the image's own pixel pitch: an OS1-128
-  // has rows twice as close as its columns (0.35 deg against 0.7 deg), so a pixel two rows away
-  // is about as near as one a column away. The centre (offset 0) is left out: the point itself is
-  // always first.
+  // Window offsets angularly nearest first, so that the first k - 1 candidates are usually the
+  // final ones and replacements are rare, and so that max_candidates keeps the nearest. Angles use
+  // the image's own pixel pitch: an OS1-128 has rows twice as close as its columns (0.35 deg
+  // against 0.7 deg), so a pixel two rows away is as near as one a column away. The centre
+  // (offset 0) is left out: the point itself is always first.
   const Eigen::Vector2f pitch = pixel_pitch(xs, ys, zs, pw, w, width, height);
   struct Offset {
     std::ptrdiff_t padded;  // into xs/ys/zs
@@ -166,6 +166,8 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
       if (dr != 0 || dc != 0)
         spiral.push_back({std::ptrdiff_t(dr) * pw + dc, (dr * pitch.x()) * (dr * pitch.x()) + (dc * pitch.y()) * (dc * pitch.y())});
   std::stable_sort(spiral.begin(), spiral.end(), [](const Offset& a, const Offset& b) { return a.d2 < b.d2; });
+  if (window.max_candidates > 0 && std::size_t(window.max_candidates) < spiral.size())
+    spiral.resize(std::size_t(window.max_candidates));
   const std::size_t ns = spiral.size();
   std::vector<std::ptrdiff_t> offs(ns);
   for (std::size_t s = 0; s < ns; ++s) offs[s] = spiral[s].padded;

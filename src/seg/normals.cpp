@@ -17,6 +17,7 @@ void validate(const NormalsConfig& c) {
   if (c.k < 3 || c.k > 1024) throw InputError("normals: k must be in [3, 1024], got " + std::to_string(c.k));
   if (c.window < 1 || c.window > 64)
     throw InputError("normals: window must be in [1, 64], got " + std::to_string(c.window));
+  if (c.window_candidates < 0) throw InputError("normals: window_candidates must be >= 0 (0 = whole window)");
   if (!(c.max_distance > 0) || !std::isfinite(c.max_distance))
     throw InputError("normals: max_distance must be a positive number of metres");
   if (!c.viewpoint.allFinite()) throw InputError("normals: viewpoint must be finite");
@@ -31,7 +32,7 @@ NeighbourLists normal_neighbourhoods(std::span<const Eigen::Vector3f> points, st
     throw InputError("normals: mask size differs from the point count");
   if (is_organized_layout(points.size(), width, height))
     return knn_range_image(points, mask, width, height, config.k,
-                           RangeImageWindow{config.window, config.max_distance, config.wrap_columns});
+                           RangeImageWindow{config.window, config.max_distance, config.wrap_columns, config.window_candidates});
   return knn_kdtree(points, mask, config.k);
 }
 

@@ -37,6 +37,9 @@ struct AnalyticalConfig {
   int normals_k = 10;                ///< neighbours for normals and region growing (point included)
   int normals_window = 3;            ///< organized input: half-size of the pixel window (pixels)
   float normals_max_distance = 0.5f; ///< organized input: farthest window neighbour (m)
+  /// Organized input: search only this many angularly nearest pixels of the window (0 = the whole
+  /// window, as the paper's exact k nearest); see RangeImageWindow::max_candidates.
+  int normals_window_candidates = 0;
   float rg_smoothness_deg = 5.0f;    ///< max normal angle between neighbours in a region (deg)
   float rg_curvature_threshold = 0.05f;  ///< points above this curvature join but do not propagate
   int rg_min_cluster_size = 10;      ///< smaller regions are dropped (points)

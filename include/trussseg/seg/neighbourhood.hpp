@@ -39,6 +39,13 @@ struct RangeImageWindow {
   float max_distance = 0.5f;
   /// Columns wrap around (a 360 deg scan: column 0 is next to column width-1).
   bool wrap_columns = true;
+  /// Search only this many pixels of the window, the angularly nearest to the centre (0 = the
+  /// whole window). The angular pitch of rows and columns is measured from the ray directions of
+  /// the image itself; an OS1-128 at 512 columns has rows twice as close as columns (0.35 against
+  /// 0.70 deg), so in a 5x5 window the 14 nearest are rows +-2 by columns +-1, and the next ones
+  /// (columns +-2) are twice as far. Rays that far apart belong to another surface more often
+  /// than to the same one.
+  int max_candidates = 0;
 };
 
 /// True when (width, height) describe an organized cloud of points.size() points.

@@ -20,6 +20,9 @@ struct NormalsConfig {
   /// Organized input: columns wrap around (360 deg spinning LiDAR). Harmless for other organized
   /// clouds because max_distance rejects the far side of the image.
   bool wrap_columns = true;
+  /// Organized input: search only the this many angularly nearest pixels of the window (0 = all);
+  /// see RangeImageWindow::max_candidates.
+  int window_candidates = 0;
   /// Normals are flipped to face this point (the sensor; PCL's default viewpoint is the origin).
   Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero();
 };
