@@ -86,12 +86,28 @@ struct DisjointSets {
 void reject_clutter_components(AnalyticalResult& res, const NeighbourLists& lists, const std::vector<RegionKind>& kinds) {
   const std::size_t n = res.pred.size();
   DisjointSets sets(n);
+  // A bar-face region is connected through the same neighbour lists and all its points are
+  // structure: join them to its first point up front, so that the edges inside such a region
+  // (most edges) need no find below.
+  auto bar_region = [&](std::size_t i) {
+    const std::int32_t g = res.region[i];
+    return g >= 0 && kinds[std::size_t(g)] == RegionKind::BarFace ? g : -1;
+  };
+  std::vector<std::int32_t> region_root(kinds.size(), -1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t g = bar_region(i);
+    if (!res.pred[i] || g < 0) continue;
+    std::int32_t& root = region_root[std::size_t(g)];
+    if (root < 0) root = std::int32_t(i);
+    else sets.parent[i] = root;  // root < i and root is its own parent: a valid union
+  }
   for (std::size_t i = 0; i < n; ++i) {
     if (!res.pred[i]) continue;
+    const std::int32_t gi = bar_region(i);
     // Neighbours mostly share i's component already: find i's root once per point, not per edge.
     std::int32_t ri = sets.find(std::int32_t(i));
     for (std::int32_t j : lists.of(i)) {
-      if (!res.pred[std::size_t(j)]) continue;
+      if (!res.pred[std::size_t(j)] || (gi >= 0 && res.region[std::size_t(j)] == gi)) continue;
       const std::int32_t rj = sets.find(j);
       if (rj == ri) continue;
       const std::int32_t lo = std::min(ri, rj);
