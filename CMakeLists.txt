@@ -73,25 +73,36 @@ if(TRUSSSEG_HAVE_TORCH)
   file(GLOB_RECURSE TRUSSSEG_LEARN_SOURCES CONFIGURE_DEPENDS src/learn/*.cpp)
   add_library(trussseg_learn ${TRUSSSEG_LEARN_SOURCES})
   add_library(trussseg::learn ALIAS trussseg_learn)
+  # Both go into the CLI's learned-methods plugin (a shared module, below), hence position-
+  # independent; without semantic interposition the compiler still inlines and calls the core's
+  # functions directly.
+  set_target_properties(trussseg_core trussseg_learn PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(trussseg_core PRIVATE -fno-semantic-interposition)
   target_link_libraries(trussseg_learn PUBLIC trussseg_core ${TORCH_LIBRARIES})
   # libtorch's headers are not warning-clean; keep our own warnings visible.
   target_include_directories(trussseg_learn SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 endif()
 
 # ---------------------------------------------------------------- command-line tool
+# The learned methods (segment/evaluate --method learned, train) are a plugin that `trussseg` loads
+# only when one of them runs, so that the other commands do not pay for libtorch (~150 MB resident).
 file(GLOB TRUSSSEG_APP_SOURCES CONFIGURE_DEPENDS apps/trussseg/*.cpp)
-if(TRUSSSEG_HAVE_TORCH)
-  file(GLOB TRUSSSEG_APP_LEARN_SOURCES CONFIGURE_DEPENDS apps/trussseg/learn/*.cpp)
-else()
-  set(TRUSSSEG_APP_LEARN_SOURCES apps/trussseg/no_learn/learn_stub.cpp)
-endif()
-add_executable(trussseg ${TRUSSSEG_APP_SOURCES} ${TRUSSSEG_APP_LEARN_SOURCES})
-target_link_libraries(trussseg PRIVATE trussseg_core CLI11::CLI11)
-if(TRUSSSEG_HAVE_TORCH)
-  target_link_libraries(trussseg PRIVATE trussseg_learn)
-endif()
+add_executable(trussseg ${TRUSSSEG_APP_SOURCES})
+target_link_libraries(trussseg PRIVATE trussseg_core CLI11::CLI11 ${CMAKE_DL_LIBS})
 target_include_directories(trussseg PRIVATE apps/trussseg)
 set_target_properties(trussseg PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+if(TRUSSSEG_HAVE_TORCH)
+  file(GLOB TRUSSSEG_APP_LEARN_SOURCES CONFIGURE_DEPENDS apps/trussseg/learn/*.cpp)
+  add_library(trussseg_learn_plugin MODULE ${TRUSSSEG_APP_LEARN_SOURCES})
+  target_link_libraries(trussseg_learn_plugin PRIVATE trussseg_learn)
+  target_include_directories(trussseg_learn_plugin PRIVATE apps/trussseg)
+  # Only the entry point is exported; the static libraries inside stay the plugin's own.
+  target_link_options(trussseg_learn_plugin PRIVATE LINKER:--exclude-libs,ALL LINKER:--no-undefined)
+  set_target_properties(trussseg_learn_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
+    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  target_compile_definitions(trussseg PRIVATE TRUSSSEG_LEARN_PLUGIN_FILE="$<TARGET_FILE_NAME:trussseg_learn_plugin>")
+  add_dependencies(trussseg trussseg_learn_plugin)  # building the CLI builds its plugin
+endif()
 
 # ---------------------------------------------------------------- tests, benchmarks, fuzzing
 if(TRUSSSEG_BUILD_TESTS)

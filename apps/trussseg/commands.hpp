@@ -13,6 +13,6 @@ void add_render_command(CLI::App& app);    // cmd_render.cpp
 void add_segment_command(CLI::App& app);   // cmd_segment.cpp
 void add_evaluate_command(CLI::App& app);  // cmd_evaluate.cpp
 void add_tune_command(CLI::App& app);      // cmd_tune.cpp
-void add_train_command(CLI::App& app);     // learn/cmd_train.cpp (or the stub without libtorch)
+void add_train_command(CLI::App& app);     // cmd_train.cpp
 
 }  // namespace trussseg::cli

@@ -1,6 +1,6 @@
 #pragma once
-// The seam between the CLI's segment/evaluate commands and the learning library, so that the CLI
-// builds with or without libtorch.
+// What the CLI's segment/evaluate commands share with the learned methods, which live in a plugin
+// loaded on demand (learn_plugin.hpp), so that the CLI builds with or without libtorch.
 #include <functional>
 #include <string>
 #include <vector>
@@ -22,8 +22,5 @@ struct LearnedOptions {
   std::string threshold = "pr";  ///< "pr", "roc" or a number in [0, 1]
   std::string device = "cpu";
 };
-
-/// Loads the model once and returns a segmenter; throws InputError on a bad model dir/option.
-CloudSegmenter make_learned_segmenter(const LearnedOptions& options);
 
 }  // namespace trussseg::cli

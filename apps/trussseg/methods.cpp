@@ -5,6 +5,7 @@
 
 #include <fstream>
 
+#include "learn_plugin.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/seg/analytical.hpp"
 #include "trussseg/seg/analytical_config.hpp"
@@ -52,7 +53,7 @@ CloudSegmenter make_segmenter(const MethodOptions& o) {
   if (o.method == "learned") {
     if (o.learned.model_dir.empty()) throw InputError("--model: required with --method learned");
     if (!o.mode.empty() || !o.config.empty()) throw InputError("--mode/--config: only for --method analytical");
-    return make_learned_segmenter(o.learned);
+    return learn_plugin("--method learned").make_learned_segmenter(o.learned);
   }
   if (!o.learned.model_dir.empty()) throw InputError("--model: only for --method learned");
   auto segmenter = std::make_shared<AnalyticalSegmenter>(analytical_config(o));

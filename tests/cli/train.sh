@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # train on a tiny dataset (3 small clouds, 1 epoch) gives a loadable model directory that segment
 # and evaluate use; --resume without an unfinished run, bad options and unlabelled data exit 2 with
-# one line. Builds without libtorch must say so (exit 2) instead.
+# one line. Builds without libtorch must say so (exit 2) instead. A learned-methods plugin that does
+# not load is one line and exit 2 as well.
 # Run as: bash train.sh TRUSSSEG SRCDIR
 set -u
 T="$1"
@@ -40,6 +41,15 @@ for l in lines:
 open(sys.argv[2], "w").write("\n".join(out) + "\n")
 PY
 cp "$dir/nolabel/00000.pcd" "$dir/nolabel/00001.pcd"
+
+# The learned methods are a plugin loaded on first use, in every build: one that does not load is
+# one line and exit 2; option errors and the analytical method never load it.
+export TRUSSSEG_LEARN_PLUGIN="$dir/none.so"
+expect_fail plugin-train "$dir/none.so" train --model pointnet --data "$dir/data" --out "$dir/x"
+expect_fail plugin-segment "$dir/none.so" segment "$dir/data/00001.pcd" -o "$dir/s.pcd" --method learned --model "$dir/x"
+expect_fail plugin-option "--epochs" train --model pointnet --data "$dir/data" --out "$dir/x" --epochs many
+expect_ok plugin-analytical segment "$dir/data/00001.pcd" -o "$dir/s.pcd"
+unset TRUSSSEG_LEARN_PLUGIN
 
 "$T" train --model pointnet --data "$dir/data" --out "$dir/m" --epochs 1 --points 128 --val-split 0.34 >"$dir/out" 2>"$dir/err"
 rc=$?

@@ -1,8 +1,9 @@
-// make_learned_segmenter: the learned methods behind `segment/evaluate --method learned`.
+// make_learned_segmenter, in the learned-methods plugin: the learned methods behind
+// `segment/evaluate --method learned`.
 #include <charconv>
 #include <memory>
 
-#include "learned_method.hpp"
+#include "learn/plugin.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/learn/device.hpp"
 #include "trussseg/learn/model_dir.hpp"

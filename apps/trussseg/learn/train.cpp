@@ -1,5 +1,6 @@
-// trussseg train: fits a learned segmenter (PointNet or PointNet++) on a directory of labelled PCD
-// scans and writes a model directory (see docs/learning.md).
+// trussseg train, in the learned-methods plugin: fits a learned segmenter (PointNet or PointNet++) on
+// a directory of labelled PCD scans and writes a model directory (see docs/learning.md). The options
+// are parsed by the executable (cmd_train.cpp).
 #include <unistd.h>
 
 #include <chrono>
@@ -7,8 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "commands.hpp"
-#include "learned_method.hpp"
+#include "learn/plugin.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/io/pcd.hpp"
 #include "trussseg/io/pcd_directory.hpp"
@@ -22,19 +22,6 @@ namespace trussseg::cli {
 namespace fs = std::filesystem;
 
 namespace {
-
-struct TrainArgs {
-  std::string model = "pointnet2";
-  std::string features = "VC";
-  std::string data, out, label_field = "label";
-  double val_split = 0.2;
-  int threads = 0;
-  float radius_scale = 1.0f;
-  int normals_k = 10;
-  std::size_t max_scans = 0;
-  bool no_rotate = false;
-  learn::TrainOptions opt;
-};
 
 /// Reads dataset.json next to the scans when present, for the model's data description.
 nlohmann::json dataset_description(const fs::path& dir) {
@@ -53,29 +40,33 @@ nlohmann::json dataset_description(const fs::path& dir) {
   }
 }
 
-void run_train(TrainArgs& a) {
+}  // namespace
+
+void run_train(const TrainRequest& a) {
+  learn::TrainOptions opt;
+  static_cast<learn::TrainSettings&>(opt) = a.opt;
   learn::set_threads(a.threads);
-  learn::parse_device(a.opt.device);  // fail before the slow loading
+  learn::parse_device(opt.device);  // fail before the slow loading
   const learn::FeatureSet features = learn::parse_feature_set(a.features);
   if (a.model == "pointnet") {
-    a.opt.model = learn::default_pointnet_spec(features);
+    opt.model = learn::default_pointnet_spec(features);
   } else if (a.model == "pointnet2") {
     if (!(a.radius_scale > 0)) throw InputError("--radius-scale: must be positive");
-    a.opt.model = learn::default_pointnet2_spec(features, a.opt.points, a.radius_scale);
+    opt.model = learn::default_pointnet2_spec(features, opt.points, a.radius_scale);
   } else {
     throw InputError("--model: '" + a.model + "' is not pointnet or pointnet2");
   }
-  a.opt.rotate = !a.no_rotate;
+  opt.rotate = !a.no_rotate;
   if (a.normals_k < 3) throw InputError("--normals-k: must be at least 3");
   NormalsConfig normals;
   normals.k = a.normals_k;
 
-  if (a.opt.resume && !fs::exists(fs::path(a.out) / "train_state.json"))
+  if (opt.resume && !fs::exists(fs::path(a.out) / "train_state.json"))
     throw InputError("--resume: " + a.out + " has no unfinished training to resume");
   std::vector<fs::path> files = list_pcd_files(a.data);
   if (a.max_scans > 0 && files.size() > a.max_scans) files.resize(a.max_scans);
   if (files.size() < 2) throw InputError("--data " + a.data + ": needs at least 2 scans (training and validation)");
-  auto [train_idx, val_idx] = learn::split_dataset(files.size(), a.val_split, a.opt.seed);
+  auto [train_idx, val_idx] = learn::split_dataset(files.size(), a.val_split, opt.seed);
   const bool tty = ::isatty(::fileno(stderr));
   std::vector<learn::ScanData> train, val;
   for (std::size_t i = 0; i < files.size(); ++i) {
@@ -88,10 +79,10 @@ void run_train(TrainArgs& a) {
   }
   if (tty) std::fprintf(stderr, "\n");
   std::fprintf(stderr, "train: %s (%s) on %zu scans, %zu for validation, %d points per scan\n", a.model.c_str(),
-               learn::to_string(features).c_str(), train.size(), val.size(), a.opt.points);
+               learn::to_string(features).c_str(), train.size(), val.size(), opt.points);
 
   learn::TrainCallbacks cb;
-  const int epochs = a.opt.epochs;
+  const int epochs = opt.epochs;
   cb.on_step = [&](int epoch, int step, int steps, double loss) {
     if (!tty) return;
     const int width = 30, filled = steps > 0 ? width * step / steps : width;
@@ -102,7 +93,7 @@ void run_train(TrainArgs& a) {
     std::fprintf(stderr, "%sepoch %d/%d: train loss %.4f, val loss %.4f, val IoU %.2f %%, lr %.1e, %.1f s\n",
                  tty ? "\r\033[K" : "", e.epoch, epochs, e.train_loss, e.val_loss, 100 * e.val_iou, e.lr, e.seconds);
   };
-  const learn::TrainSummary s = learn::train_model(train, val, a.opt, a.out, cb);
+  const learn::TrainSummary s = learn::train_model(train, val, opt, a.out, cb);
 
   nlohmann::json data{{"directory", fs::path(a.data).lexically_normal().filename().string()},
                       {"label_field", a.label_field},
@@ -116,45 +107,12 @@ void run_train(TrainArgs& a) {
   for (const auto* set : {&train, &val})
     for (const auto& sc : *set) valid += sc.valid.size();
   data["points_per_scan_mean"] = double(valid) / double(files.size());
-  nlohmann::json meta = learn::describe_model(a.opt.model, a.opt, normals, s, data);
+  nlohmann::json meta = learn::describe_model(opt.model, opt, normals, s, data);
   meta["program"] = std::string("trussseg ") + kVersion;
   learn::write_model_dir(a.out, meta);
   std::printf("train: %s: best epoch %d of %zu, val IoU %.2f %% (PR threshold %.4f), %.2f %% (ROC threshold %.4f), %.0f s\n",
               a.out.c_str(), s.best_epoch, s.epochs.size(), 100 * s.val_at_pr.iou, s.pr.threshold,
               100 * s.val_at_roc.iou, s.roc.threshold, s.seconds);
-}
-
-}  // namespace
-
-void add_train_command(CLI::App& app) {
-  auto args = std::make_shared<TrainArgs>();
-  auto* cmd = app.add_subcommand("train", "Train a learned segmenter (PointNet, PointNet++) on labelled PCD scans");
-  cmd->add_option("--model", args->model, "pointnet | pointnet2")->required();
-  cmd->add_option("--features", args->features, "input features from V (xyz), N (normal), C (curvature)")
-      ->capture_default_str();
-  cmd->add_option("--data", args->data, "directory of labelled PCD scans")->required();
-  cmd->add_option("--out", args->out, "model directory to write")->required();
-  cmd->add_option("--label-field", args->label_field, "label field (> 0 = structure)")->capture_default_str();
-  cmd->add_option("--val-split", args->val_split, "fraction of scans held out for validation")->capture_default_str();
-  cmd->add_option("--epochs", args->opt.epochs, "maximum epochs (early stopping after 10 without improvement)")
-      ->capture_default_str();
-  cmd->add_option("--batch", args->opt.batch, "scans per optimiser step")->capture_default_str();
-  cmd->add_option("--points", args->opt.points, "points per scan fed to the network")->capture_default_str();
-  cmd->add_option("--lr", args->opt.lr, "Adam's initial learning rate")->capture_default_str();
-  cmd->add_option("--early-stop", args->opt.early_stop, "epochs without validation improvement before stopping")
-      ->capture_default_str();
-  cmd->add_option("--jitter", args->opt.jitter, "augmentation: coordinate noise sigma in metres (0 = off)")
-      ->capture_default_str();
-  cmd->add_flag("--no-rotate", args->no_rotate, "augmentation: no random rotation about the vertical axis");
-  cmd->add_option("--radius-scale", args->radius_scale, "pointnet2: multiplies the ball radii 0.1/0.2/0.4/0.8 m")
-      ->capture_default_str();
-  cmd->add_option("--normals-k", args->normals_k, "neighbours for normals and curvature")->capture_default_str();
-  cmd->add_option("--max-scans", args->max_scans, "use only the first N scans of --data (0 = all)")->capture_default_str();
-  cmd->add_option("--device", args->opt.device, "cpu | cuda | cuda:N")->capture_default_str();
-  cmd->add_option("--threads", args->threads, "libtorch threads (0 = one per core)")->capture_default_str();
-  cmd->add_option("--seed", args->opt.seed, "seed of weights, split, sampling and augmentation")->capture_default_str();
-  cmd->add_flag("--resume", args->opt.resume, "continue an interrupted training in --out");
-  cmd->callback([args] { run_train(*args); });
 }
 
 }  // namespace trussseg::cli

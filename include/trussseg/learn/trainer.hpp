@@ -10,23 +10,14 @@
 #include "trussseg/learn/features.hpp"
 #include "trussseg/learn/model.hpp"
 #include "trussseg/learn/schedule.hpp"
+#include "trussseg/learn/train_settings.hpp"
 
 namespace trussseg::learn {
 
-struct TrainOptions {
+/// The settings of train_settings.hpp plus what no command line sets: the network and the schedule.
+struct TrainOptions : TrainSettings {
   ModelSpec model;
-  int points = 8192;          ///< points per scan fed to the network (sampled or repeated)
-  int epochs = 50;            ///< upper bound; early stopping usually ends sooner
-  int batch = 4;              ///< scans per optimiser step (paper: 4)
-  double lr = 1e-3;           ///< Adam's initial rate (PyTorch's default)
-  double weight_decay = 0;    ///< Adam's L2 term
-  std::uint64_t seed = 0;     ///< weights, split, sampling and augmentation all derive from it
-  bool rotate = true;         ///< random yaw augmentation
-  float jitter = 0.005f;      ///< coordinate noise sigma (m); 0 disables
-  int early_stop = 10;        ///< epochs without validation-loss improvement (paper)
   ReduceLrOnPlateau::Config plateau;
-  std::string device = "cpu";
-  bool resume = false;        ///< continue from out_dir/checkpoint.pt
 };
 
 struct EpochLog {

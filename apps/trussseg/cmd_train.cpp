@@ -1,0 +1,41 @@
+// trussseg train: the command line of training. The training itself runs in the learned-methods
+// plugin (learn/train.cpp), loaded only once the options are parsed and checked by CLI11.
+#include <memory>
+
+#include "commands.hpp"
+#include "learn_plugin.hpp"
+
+namespace trussseg::cli {
+
+void add_train_command(CLI::App& app) {
+  auto args = std::make_shared<TrainRequest>();
+  auto* cmd = app.add_subcommand("train", "Train a learned segmenter (PointNet, PointNet++) on labelled PCD scans");
+  cmd->add_option("--model", args->model, "pointnet | pointnet2")->required();
+  cmd->add_option("--features", args->features, "input features from V (xyz), N (normal), C (curvature)")
+      ->capture_default_str();
+  cmd->add_option("--data", args->data, "directory of labelled PCD scans")->required();
+  cmd->add_option("--out", args->out, "model directory to write")->required();
+  cmd->add_option("--label-field", args->label_field, "label field (> 0 = structure)")->capture_default_str();
+  cmd->add_option("--val-split", args->val_split, "fraction of scans held out for validation")->capture_default_str();
+  cmd->add_option("--epochs", args->opt.epochs, "maximum epochs (early stopping after 10 without improvement)")
+      ->capture_default_str();
+  cmd->add_option("--batch", args->opt.batch, "scans per optimiser step")->capture_default_str();
+  cmd->add_option("--points", args->opt.points, "points per scan fed to the network")->capture_default_str();
+  cmd->add_option("--lr", args->opt.lr, "Adam's initial learning rate")->capture_default_str();
+  cmd->add_option("--early-stop", args->opt.early_stop, "epochs without validation improvement before stopping")
+      ->capture_default_str();
+  cmd->add_option("--jitter", args->opt.jitter, "augmentation: coordinate noise sigma in metres (0 = off)")
+      ->capture_default_str();
+  cmd->add_flag("--no-rotate", args->no_rotate, "augmentation: no random rotation about the vertical axis");
+  cmd->add_option("--radius-scale", args->radius_scale, "pointnet2: multiplies the ball radii 0.1/0.2/0.4/0.8 m")
+      ->capture_default_str();
+  cmd->add_option("--normals-k", args->normals_k, "neighbours for normals and curvature")->capture_default_str();
+  cmd->add_option("--max-scans", args->max_scans, "use only the first N scans of --data (0 = all)")->capture_default_str();
+  cmd->add_option("--device", args->opt.device, "cpu | cuda | cuda:N")->capture_default_str();
+  cmd->add_option("--threads", args->threads, "libtorch threads (0 = one per core)")->capture_default_str();
+  cmd->add_option("--seed", args->opt.seed, "seed of weights, split, sampling and augmentation")->capture_default_str();
+  cmd->add_flag("--resume", args->opt.resume, "continue an interrupted training in --out");
+  cmd->callback([args] { learn_plugin("train").run_train(*args); });
+}
+
+}  // namespace trussseg::cli

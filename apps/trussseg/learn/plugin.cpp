@@ -1,0 +1,8 @@
+// The learned-methods plugin's entry point: the table the executable's loader (learn_plugin.cpp) asks for.
+#include "learn/plugin.hpp"
+
+extern "C" __attribute__((visibility("default"))) const trussseg::cli::LearnPlugin* trussseg_learn_plugin() {
+  static const trussseg::cli::LearnPlugin table{trussseg::cli::kLearnPluginVersion,
+                                                &trussseg::cli::make_learned_segmenter, &trussseg::cli::run_train};
+  return &table;
+}
