@@ -1,7 +1,7 @@
 // Latency, per-stage cost, peak memory and IoU of the analytical segmenter, per mode.
 //
 //   bench_analytical [DIR] [--mode M]... [--config FILE.yaml]... [--repeat R] [--threads T] [--limit N]
-//                    [--scene S --count N] [--dump OUT]
+//                    [--scene S --count N] [--dump OUT] [--default-malloc]
 //
 // DIR: a directory of labelled PCD scans (fields x y z label). Without DIR, `--count` scans of
 // `--scene` (default ortho-test, 20 scans) are simulated into a temporary directory first.
@@ -9,6 +9,9 @@
 // the dataset. Run under `taskset -c 0` for single-core numbers (also pass --threads 1).
 // --dump OUT writes each scan's predictions (one byte per point) to OUT/<mode>/<scan>.pred, so that
 // two builds can be compared decision for decision (cmp -r).
+// Freed memory is kept in the process between scans (retain_freed_memory(), as the CLI does);
+// --default-malloc measures glibc's default policy instead, which returns it to the kernel and
+// pays page faults on every scan.
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -22,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "trussseg/core/allocator.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/core/point_cloud.hpp"
 #include "trussseg/eval/metrics.hpp"
@@ -46,7 +50,7 @@ double percentile(std::vector<double> v, double q) {
 int usage() {
   std::fprintf(stderr,
                "usage: bench_analytical [DIR] [--mode M]... [--config FILE.yaml]... [--repeat R] [--threads T] [--limit N] "
-               "[--scene S] [--count N] [--dump OUT]\n");
+               "[--scene S] [--count N] [--dump OUT] [--default-malloc]\n");
   return 2;
 }
 
@@ -57,6 +61,7 @@ int main(int argc, char** argv) try {
   // Runs in the order given: a mode name's preset, or a YAML config file (labelled by its stem).
   std::vector<std::pair<std::string, AnalyticalConfig>> runs;
   int repeat = 3, threads = 0;
+  bool retain = true;  // keep freed memory in the process, as the CLI does (core/allocator.hpp)
   std::size_t limit = 0, count = 20;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -77,10 +82,12 @@ int main(int argc, char** argv) try {
     else if (a == "--scene") scene = next();
     else if (a == "--dump") dump = next();
     else if (a == "--count") count = std::size_t(std::atoll(next().c_str()));
+    else if (a == "--default-malloc") retain = false;
     else if (a == "-h" || a == "--help") return usage();
     else if (!a.empty() && a[0] != '-' && dir.empty()) dir = a;
     else return usage();
   }
+  if (retain) retain_freed_memory();
   if (runs.empty())
     for (const auto& mode : analytical_mode_names()) runs.emplace_back(mode, analytical_config_for_mode(mode));
   std::unique_ptr<tbb::global_control> gc;

@@ -5,10 +5,14 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "trussseg/core/allocator.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/version.hpp"
 
 int main(int argc, char** argv) {
+  // segment / evaluate / tune run scan after scan: keep freed buffers instead of page-faulting them
+  // back in for every scan (core/allocator.hpp).
+  trussseg::retain_freed_memory();
   CLI::App app{"trussseg: find the bars of lattice structures (trusses) in 3D LiDAR scans"};
   app.name("trussseg");
   app.set_version_flag("--version", std::string("trussseg ") + trussseg::kVersion);
