@@ -29,8 +29,8 @@ out, count, modes = sys.argv[1], sys.argv[2], sys.argv[3:]
 # The paper's Table 3 values that we could verify (mean IoU %): the best variant per test set.
 # The other cells of the published table are not reproduced here: we had no copy of them to check.
 paper = {"hybrid": ("81.45", "–"), "magnitude": ("–", "87.19")}
-rows = ["| mode | ortho IoU | ortho P / R | crossed IoU | crossed P / R | median ms, 1 core (ortho / crossed) | paper ortho IoU | paper crossed IoU |",
-        "|---|---|---|---|---|---|---|---|"]
+rows = ["| mode | ortho IoU | ortho P / R | crossed IoU | crossed P / R | median ms, 1 core (ortho / crossed) | peak RSS MB | paper ortho IoU | paper crossed IoU |",
+        "|---|---|---|---|---|---|---|---|---|"]
 for m in modes:
     r = {s: json.load(open(f"{out}/{s}-{m}.json")) for s in ("ortho-test", "crossed-test")}
     o, c = r["ortho-test"], r["crossed-test"]
@@ -38,7 +38,8 @@ for m in modes:
     f = lambda x: f"{100 * x:.2f}"
     rows.append(f"| {m} | {f(o['mean']['iou'])} | {f(o['mean']['precision'])} / {f(o['mean']['recall'])} | "
                 f"{f(c['mean']['iou'])} | {f(c['mean']['precision'])} / {f(c['mean']['recall'])} | "
-                f"{o['latency_ms']['median']:.1f} / {c['latency_ms']['median']:.1f} | {p[0]} | {p[1]} |")
+                f"{o['latency_ms']['median']:.1f} / {c['latency_ms']['median']:.1f} | "
+                f"{max(o['peak_rss_mb'], c['peak_rss_mb']):.0f} | {p[0]} | {p[1]} |")
 text = "\n".join(rows) + "\n"
 open(f"{out}/table3.md", "w").write(text)
 print(text)
