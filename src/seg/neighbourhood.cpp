@@ -221,7 +221,7 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
           key[std::size_t(n)] = key_of(d, s);
           idx[n++] = I[c + offs[s]];
         }
-        if (s < ns) {
+        if (s < ns && k > 1) {  // k = 1 keeps the point alone: nothing to replace
           auto worst_slot = [&] {
             int w = 1;
             for (int j = 2; j < k; ++j) w = key[std::size_t(j)] > key[std::size_t(w)] ? j : w;
