@@ -35,6 +35,8 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--threads", args->threads, "libtorch threads (0 = one per core)")->capture_default_str();
   cmd->add_option("--seed", args->opt.seed, "seed of weights, split, sampling and augmentation")->capture_default_str();
   cmd->add_flag("--resume", args->opt.resume, "continue an interrupted training in --out");
+  cmd->add_option("--init", args->init, "fine-tune: start from the weights of this trained model directory "
+                                        "(same --model and --features; its architecture and normals are kept)");
   cmd->callback([args] { learn_plugin("train").run_train(*args); });
 }
 

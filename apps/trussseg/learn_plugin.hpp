@@ -17,6 +17,7 @@ struct TrainRequest {
   std::string model = "pointnet2";
   std::string features = "VC";
   std::string data, out, label_field = "label";
+  std::string init;  ///< model directory to fine-tune from; empty: random initial weights
   double val_split = 0.2;
   int threads = 0;
   float radius_scale = 1.0f;

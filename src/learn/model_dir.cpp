@@ -131,6 +131,12 @@ std::string model_card(const nlohmann::json& m) {
     << ", ReduceLROnPlateau (0.1, patience 3), early stopping after " << t["early_stopping_patience"].get<int>() << "\n"
     << "- augmentation: yaw rotation " << (t["augmentation"]["yaw_rotation"].get<bool>() ? "on" : "off")
     << ", jitter sigma " << t["augmentation"]["jitter_sigma_m"].get<double>() << " m\n"
+    << (t.contains("initialized_from")
+            ? "- fine-tuned from " + t["initialized_from"]["model"].get<std::string>() + " (" +
+                  std::to_string(t["initialized_from"]["epochs_run"].get<int>()) + " epochs, " +
+                  std::to_string(int(t["initialized_from"]["seconds"].get<double>())) + " s, data " +
+                  t["initialized_from"]["data"].dump() + "); the epochs and time below are this run's\n"
+            : std::string())
     << "- seed " << t["seed"].get<std::uint64_t>() << ", device " << t["device"].get<std::string>() << ", "
     << int(t["seconds"].get<double>()) << " s of training\n\n"
     << "## Validation (held-out training-distribution scans, mean over scans)\n\n"

@@ -132,6 +132,7 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
 
   const fs::path ckpt = out_dir / "checkpoint.pt", optim_ckpt = out_dir / "optimizer.pt",
                  state_path = out_dir / "train_state.json", best_path = out_dir / "model.pt";
+  if (!opt.init_weights.empty() && !opt.resume) load_weights(*net, opt.init_weights, device);
   if (opt.resume) {
     if (!fs::exists(state_path) || !fs::exists(ckpt) || !fs::exists(optim_ckpt))
       throw InputError("--resume: " + out_dir.filename().string() + " has no unfinished training to resume");

@@ -99,6 +99,24 @@ if ! "$T" evaluate --method learned --model "$dir/m" --threshold 0.5 --data "$di
   fail=1
 fi
 
+# --init fine-tunes a trained model: same architecture, recorded in model.json; another network or
+# feature set is refused.
+if ! "$T" train --model pointnet --data "$dir/data" --out "$dir/ft" --epochs 1 --points 128 --val-split 0.34 \
+    --init "$dir/m" >"$dir/out" 2>"$dir/err"; then
+  echo "FAIL init: $(head -3 "$dir/err")"
+  fail=1
+else
+  $py - "$dir/ft/model.json" <<'PY' || fail=1
+import json, sys
+m = json.load(open(sys.argv[1]))
+f = m["training"]["initialized_from"]
+assert f["model"] == "m" and f["epochs_run"] == 1, f
+PY
+  grep -q "fine-tuned from m" "$dir/ft/MODEL_CARD.md" || { echo "FAIL init: model card does not say so"; fail=1; }
+fi
+expect_fail init-features "--init" train --model pointnet --features VN --data "$dir/data" --out "$dir/x" --init "$dir/m"
+expect_fail init-model "--init" train --model pointnet2 --data "$dir/data" --out "$dir/x" --init "$dir/m"
+expect_fail init-missing "--init" train --model pointnet --data "$dir/data" --out "$dir/x" --init "$dir/nothing"
 expect_fail resume-finished "--resume" train --model pointnet --data "$dir/data" --out "$dir/m" --resume --epochs 1 --points 64
 expect_fail model "--model" train --model resnet --data "$dir/data" --out "$dir/x"
 expect_fail features "--features" train --model pointnet --features VQ --data "$dir/data" --out "$dir/x"

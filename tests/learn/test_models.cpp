@@ -256,6 +256,32 @@ TEST(Training, ResumeContinuesFromTheCheckpointLikeAnUninterruptedRun) {
   fs::remove_all(b);
 }
 
+TEST(Training, InitWeightsStartFromTheTrainedModel) {
+  const fs::path a = fs::path(TRUSSSEG_BINARY_DIR) / "learn_test_init_a";
+  const fs::path b = fs::path(TRUSSSEG_BINARY_DIR) / "learn_test_init_b";
+  const fs::path c = fs::path(TRUSSSEG_BINARY_DIR) / "learn_test_init_c";
+  for (const auto& d : {a, b, c}) fs::remove_all(d);
+  std::vector<ScanData> train{bar_scan(30), bar_scan(31)}, val{bar_scan(32)};
+  TrainOptions o;
+  o.model = small_pointnet(parse_feature_set("VC"));
+  o.points = 200;
+  o.batch = 2;
+  o.lr = 1e-2;
+  o.epochs = 4;
+  const TrainSummary base = train_model(train, val, o, a);
+  o.epochs = 1;
+  const TrainSummary scratch = train_model(train, val, o, b);
+  o.init_weights = (a / "model.pt").string();
+  const TrainSummary tuned = train_model(train, val, o, c);
+  // One more epoch on top of four lands near the base model's loss, far below one epoch from scratch.
+  EXPECT_LT(tuned.epochs[0].val_loss, scratch.epochs[0].val_loss);
+  EXPECT_LT(tuned.epochs[0].val_loss, 2 * base.best_val_loss);
+  // Weights of another architecture are refused with the file's name.
+  o.model.pn_head = {8};
+  EXPECT_THROW(train_model(train, val, o, c), InputError);
+  for (const auto& d : {a, b, c}) fs::remove_all(d);
+}
+
 TEST(Split, SeededDisjointAndCovering) {
   auto [t, v] = split_dataset(10, 0.2, 5);
   EXPECT_EQ(v.size(), 2u);

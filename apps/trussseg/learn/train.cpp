@@ -60,6 +60,25 @@ void run_train(const TrainRequest& a) {
   if (a.normals_k < 3) throw InputError("--normals-k: must be at least 3");
   NormalsConfig normals;
   normals.k = a.normals_k;
+  nlohmann::json initialized_from;
+  if (!a.init.empty()) {
+    if (opt.resume) throw InputError("--init: not with --resume (a resumed run keeps its own weights)");
+    // The fine-tuned model must be the same network on the same inputs: take the architecture and
+    // the normals settings from the directory instead of rebuilding them from the options.
+    if (!fs::is_directory(a.init)) throw InputError("--init " + a.init + ": no such directory");
+    const learn::LoadedModel base = learn::load_model_dir(a.init, torch::kCPU);
+    if (base.spec.kind != a.model || !(base.spec.features == features))
+      throw InputError("--init " + a.init + ": is a " + base.spec.kind + " (" + learn::to_string(base.spec.features) +
+                       ") model, not " + a.model + " (" + learn::to_string(features) + ")");
+    opt.model = base.spec;
+    normals = base.normals;
+    opt.init_weights = (fs::path(a.init) / "model.pt").string();
+    const auto& t = base.meta.value("training", nlohmann::json::object());
+    initialized_from = {{"model", fs::path(a.init).lexically_normal().filename().string()},
+                        {"epochs_run", t.value("epochs_run", 0)},
+                        {"seconds", t.value("seconds", 0.0)},
+                        {"data", base.meta.value("data", nlohmann::json())}};
+  }
 
   if (opt.resume && !fs::exists(fs::path(a.out) / "train_state.json"))
     throw InputError("--resume: " + a.out + " has no unfinished training to resume");
@@ -108,6 +127,7 @@ void run_train(const TrainRequest& a) {
     for (const auto& sc : *set) valid += sc.valid.size();
   data["points_per_scan_mean"] = double(valid) / double(files.size());
   nlohmann::json meta = learn::describe_model(opt.model, opt, normals, s, data);
+  if (!initialized_from.is_null()) meta["training"]["initialized_from"] = initialized_from;
   meta["program"] = std::string("trussseg ") + kVersion;
   learn::write_model_dir(a.out, meta);
   std::printf("train: %s: best epoch %d of %zu, val IoU %.2f %% (PR threshold %.4f), %.2f %% (ROC threshold %.4f), %.0f s\n",

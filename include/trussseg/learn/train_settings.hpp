@@ -18,6 +18,9 @@ struct TrainSettings {
   int early_stop = 10;        ///< epochs without validation-loss improvement (paper)
   std::string device = "cpu";
   bool resume = false;        ///< continue from out_dir/checkpoint.pt
+  /// Weights to start from instead of a random initialisation (fine-tuning: a trained model's
+  /// model.pt, same architecture). Optimiser, schedule and epochs start afresh. Empty: random.
+  std::string init_weights;
 };
 
 }  // namespace trussseg::learn
