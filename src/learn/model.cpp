@@ -36,6 +36,7 @@ nlohmann::json to_json(const ModelSpec& s) {
     j["local_mlp"] = s.pn_local;
     j["global_mlp"] = s.pn_global;
     j["head_mlp"] = s.pn_head;
+    j["norm"] = to_string(s.pn_norm);
   } else {
     nlohmann::json sa = nlohmann::json::array();
     for (const auto& l : s.sa)
@@ -56,6 +57,7 @@ ModelSpec model_spec_from_json(const nlohmann::json& j, const std::string& sourc
       s.pn_local = j.at("local_mlp").get<std::vector<int>>();
       s.pn_global = j.at("global_mlp").get<std::vector<int>>();
       s.pn_head = j.at("head_mlp").get<std::vector<int>>();
+      s.pn_norm = parse_norm(j.value("norm", std::string("batch")), source);
     } else if (s.kind == "pointnet2") {
       for (const auto& l : j.at("set_abstraction"))
         s.sa.push_back({l.at("npoint").get<int>(), l.at("radius").get<float>(), l.at("nsample").get<int>(),

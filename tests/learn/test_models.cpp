@@ -145,6 +145,64 @@ TEST(PointNet, OverfitsSeparableScan) { EXPECT_GT(overfit(small_pointnet(parse_f
 
 TEST(PointNet2, OverfitsSeparableScan) { EXPECT_GT(overfit(small_pointnet2(parse_feature_set("VC")), 40), 0.9); }
 
+TEST(Gradients, ReachEveryParameter) {
+  ModelSpec bn_pointnet = small_pointnet(parse_feature_set("VNC"));
+  bn_pointnet.pn_norm = Norm::batch;
+  for (const ModelSpec& spec : {small_pointnet(parse_feature_set("VNC")), bn_pointnet, small_pointnet2(parse_feature_set("VNC"))}) {
+    torch::manual_seed(1);
+    auto net = make_model(spec);
+    net->train();
+    std::mt19937_64 rng(0);
+    BatchBuilder b(spec.features, net->centred_input());
+    for (unsigned seed : {40u, 41u}) {
+      const ScanData s = bar_scan(seed);
+      b.add(s, sample_points(s, 200, rng), {}, {}, rng);
+    }
+    torch::binary_cross_entropy_with_logits(net->forward(b.batch()), b.truth()).backward();
+    ASSERT_FALSE(net->named_parameters().is_empty());
+    for (const auto& p : net->named_parameters()) {
+      ASSERT_TRUE(p.value().grad().defined()) << spec.kind << " " << to_string(spec.pn_norm) << " " << p.key();
+      EXPECT_GT(p.value().grad().abs().sum().item<double>(), 0.0) << spec.kind << " " << to_string(spec.pn_norm) << " " << p.key();
+    }
+  }
+}
+
+TEST(PointNet, ScanNormScoresAScanTheSameAloneInABatchAndInTraining) {
+  const ScanData a = bar_scan(50), other = bar_scan(51);
+  auto logits = [&](SegmentationNet& net, const ModelSpec& spec, bool with_other, bool train) {
+    torch::NoGradGuard no_grad;
+    train ? net.train() : net.eval();
+    std::mt19937_64 rng(3);
+    BatchBuilder b(spec.features, net.centred_input());
+    b.add(a, sample_points(a, 200, rng), {}, {}, rng);
+    if (with_other) b.add(other, sample_points(other, 200, rng), {}, {}, rng);
+    return net.forward(b.batch()).slice(0, 0, 200);
+  };
+  ModelSpec spec = small_pointnet(parse_feature_set("VC"));
+  ASSERT_EQ(spec.pn_norm, Norm::scan) << "the default";
+  torch::manual_seed(2);
+  auto net = make_model(spec);
+  const torch::Tensor alone = logits(*net, spec, false, false);
+  EXPECT_TRUE(torch::allclose(alone, logits(*net, spec, true, false), 1e-4, 1e-5)) << "another scan in the batch";
+  EXPECT_TRUE(torch::allclose(alone, logits(*net, spec, true, true), 1e-4, 1e-5)) << "training mode";
+  // BatchNorm, for contrast: its training-mode outputs depend on the batch.
+  spec.pn_norm = Norm::batch;
+  torch::manual_seed(2);
+  auto bn = make_model(spec);
+  EXPECT_FALSE(torch::allclose(logits(*bn, spec, false, true), logits(*bn, spec, true, true), 1e-4, 1e-5));
+}
+
+TEST(ModelSpec, NormIsRecordedAndOlderPointNetDescriptionsMeanBatchNorm) {
+  const ModelSpec spec = small_pointnet(parse_feature_set("VC"));
+  nlohmann::json j = to_json(spec);
+  EXPECT_EQ(j.at("norm"), "scan");
+  EXPECT_EQ(model_spec_from_json(j, "spec").pn_norm, Norm::scan);
+  j.erase("norm");
+  EXPECT_EQ(model_spec_from_json(j, "spec").pn_norm, Norm::batch);
+  j["norm"] = "group";
+  EXPECT_THROW(model_spec_from_json(j, "spec"), InputError);
+}
+
 TEST(PointNet2, PredictionsOfEveryPointFromOneEncodedSample) {
   torch::manual_seed(1);
   const ModelSpec spec = small_pointnet2(parse_feature_set("VNC"));

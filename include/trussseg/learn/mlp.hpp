@@ -1,23 +1,48 @@
 #pragma once
-// A shared (per-point) MLP: Linear + BatchNorm + ReLU per layer, over rows of a (rows, C) tensor.
+// A shared (per-point) MLP: Linear + normalization + ReLU per layer, over rows of a (rows, C) tensor.
 #include <torch/nn/module.h>
 #include <torch/nn/modules/batchnorm.h>
 #include <torch/nn/modules/container/modulelist.h>
 #include <torch/nn/modules/linear.h>
+#include <torch/nn/pimpl.h>
 
+#include <string>
 #include <vector>
 
 namespace trussseg::learn {
 
+/// BatchNorm normalizes each channel over the rows of the whole batch, with running averages at
+/// inference; ScanNorm normalizes each channel over the rows of each scan, the same in training
+/// and at inference (no running statistics).
+enum class Norm { batch, scan };
+
+/// Per-channel normalization over the rows of each scan of a batch, then a learned scale and shift.
+class ScanNormImpl : public torch::nn::Module {
+ public:
+  explicit ScanNormImpl(int channels);
+  /// x: (rows, channels); scan b owns rows [offset[b-1], offset[b]).
+  torch::Tensor forward(const torch::Tensor& x, const std::vector<std::int64_t>& offset);
+
+ private:
+  torch::Tensor weight_, bias_;
+};
+TORCH_MODULE(ScanNorm);
+
+/// "batch" | "scan"; throws InputError naming `source` otherwise.
+Norm parse_norm(const std::string& name, const std::string& source);
+std::string to_string(Norm norm);
+
 class SharedMlp : public torch::nn::Module {
  public:
-  SharedMlp(int in_channels, const std::vector<int>& widths);
-  torch::Tensor forward(torch::Tensor x);
+  SharedMlp(int in_channels, const std::vector<int>& widths, Norm norm = Norm::batch);
+  /// `offset` (the scans' row ends) is needed by Norm::scan only.
+  torch::Tensor forward(torch::Tensor x, const std::vector<std::int64_t>& offset = {});
   int out_channels() const { return out_; }
 
  private:
   std::vector<torch::nn::Linear> linear_;
-  std::vector<torch::nn::BatchNorm1d> bn_;
+  std::vector<torch::nn::BatchNorm1d> bn_;  // one per layer with Norm::batch
+  std::vector<ScanNorm> sn_;                // one per layer with Norm::scan
   int out_;
 };
 

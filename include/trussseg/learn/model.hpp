@@ -10,6 +10,7 @@
 
 #include "trussseg/learn/batch.hpp"
 #include "trussseg/learn/features.hpp"
+#include "trussseg/learn/mlp.hpp"
 
 namespace trussseg::learn {
 
@@ -39,6 +40,13 @@ struct ModelSpec {
   std::vector<int> pn_local{64, 64};
   std::vector<int> pn_global{64, 128, 1024};
   std::vector<int> pn_head{256, 128};
+  /// PointNet's normalization layers. BatchNorm ("batch", PointNet's original) suits batches of
+  /// many small samples; a batch here is a few whole scans, and PointNet's max-pooled global
+  /// features then depend on the statistics of the scans in the batch, which the statistics used
+  /// at inference do not reproduce: its validation loss rose while its training loss fell.
+  /// ScanNorm ("scan") normalizes over the points of each scan, in training as at inference.
+  /// model.json written before this option has no key and means "batch".
+  Norm pn_norm = Norm::scan;
   // PointNet++ SSG: set abstraction levels and feature-propagation widths (FP[i] decodes level i+1
   // onto level i; FP[0] onto the input points), then a per-point head.
   std::vector<SetAbstractionSpec> sa;

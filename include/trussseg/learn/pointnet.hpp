@@ -10,7 +10,7 @@ namespace trussseg::learn {
 /// local = MLP_local(feat); global = max over the scan's encoder points of MLP_global(local);
 /// logit = head([local(query), global]). The head's first layer is split into a local and a global
 /// part (W [l; g] = W_l l + W_g g), so that the global part is computed once per scan and the cost
-/// per query point does not depend on the 1024-wide global vector.
+/// per query point does not depend on the 1024-wide global vector. Normalization: ModelSpec::pn_norm.
 class PointNetSeg : public SegmentationNet {
  public:
   explicit PointNetSeg(const ModelSpec& spec);
@@ -20,7 +20,8 @@ class PointNetSeg : public SegmentationNet {
  private:
   std::shared_ptr<SharedMlp> local_, global_, head_;
   torch::nn::Linear first_local_{nullptr}, first_global_{nullptr};
-  torch::nn::BatchNorm1d first_bn_{nullptr};
+  torch::nn::BatchNorm1d first_bn_{nullptr};  // Norm::batch
+  ScanNorm first_sn_{nullptr};                // Norm::scan
   torch::nn::Linear out_{nullptr};
 };
 
