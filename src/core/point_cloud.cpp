@@ -36,48 +36,12 @@ void store(std::uint8_t* p, double v) {
 
 double Field::get(std::size_t i, int c) const {
   const std::uint8_t* p = bytes.data() + i * spec.bytes_per_point() + std::size_t(c) * spec.size;
-  switch (spec.kind) {
-    case ScalarKind::Float:
-      return spec.size == 8 ? load<double>(p) : load<float>(p);
-    case ScalarKind::Int:
-      switch (spec.size) {
-        case 1: return load<std::int8_t>(p);
-        case 2: return load<std::int16_t>(p);
-        case 4: return load<std::int32_t>(p);
-        default: return static_cast<double>(load<std::int64_t>(p));
-      }
-    case ScalarKind::Uint:
-      switch (spec.size) {
-        case 1: return load<std::uint8_t>(p);
-        case 2: return load<std::uint16_t>(p);
-        case 4: return load<std::uint32_t>(p);
-        default: return static_cast<double>(load<std::uint64_t>(p));
-      }
-  }
-  return 0;
+  return visit_scalar(spec, [&](auto t) { return static_cast<double>(load<decltype(t)>(p)); });
 }
 
 void Field::set(std::size_t i, double v, int c) {
   std::uint8_t* p = bytes.data() + i * spec.bytes_per_point() + std::size_t(c) * spec.size;
-  switch (spec.kind) {
-    case ScalarKind::Float:
-      spec.size == 8 ? store<double>(p, v) : store<float>(p, v);
-      return;
-    case ScalarKind::Int:
-      switch (spec.size) {
-        case 1: return store<std::int8_t>(p, v);
-        case 2: return store<std::int16_t>(p, v);
-        case 4: return store<std::int32_t>(p, v);
-        default: return store<std::int64_t>(p, v);
-      }
-    case ScalarKind::Uint:
-      switch (spec.size) {
-        case 1: return store<std::uint8_t>(p, v);
-        case 2: return store<std::uint16_t>(p, v);
-        case 4: return store<std::uint32_t>(p, v);
-        default: return store<std::uint64_t>(p, v);
-      }
-  }
+  visit_scalar(spec, [&](auto t) { store<decltype(t)>(p, v); });
 }
 
 const Field* PointCloud::find(std::string_view name) const {

@@ -349,24 +349,10 @@ bool parse_float(std::string_view tok, std::uint8_t* out) {
 }
 
 bool parse_value(const FieldSpec& s, std::string_view tok, std::uint8_t* out) {
-  switch (s.kind) {
-    case ScalarKind::Float: return s.size == 8 ? parse_float<double>(tok, out) : parse_float<float>(tok, out);
-    case ScalarKind::Int:
-      switch (s.size) {
-        case 1: return parse_integer<std::int8_t>(tok, out);
-        case 2: return parse_integer<std::int16_t>(tok, out);
-        case 4: return parse_integer<std::int32_t>(tok, out);
-        default: return parse_integer<std::int64_t>(tok, out);
-      }
-    case ScalarKind::Uint:
-      switch (s.size) {
-        case 1: return parse_integer<std::uint8_t>(tok, out);
-        case 2: return parse_integer<std::uint16_t>(tok, out);
-        case 4: return parse_integer<std::uint32_t>(tok, out);
-        default: return parse_integer<std::uint64_t>(tok, out);
-      }
-  }
-  return false;
+  return visit_scalar(s, [&](auto t) {
+    if constexpr (std::is_floating_point_v<decltype(t)>) return parse_float<decltype(t)>(tok, out);
+    else return parse_integer<decltype(t)>(tok, out);
+  });
 }
 
 void Parser::read_ascii(PointCloud& cloud, std::size_t begin) const {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "scalar_text.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/io/atomic_file.hpp"
 #include "trussseg/io/pcd.hpp"
@@ -69,35 +70,6 @@ std::string header(const PointCloud& cloud, PcdEncoding encoding) {
   return h;
 }
 
-template <typename T>
-void append_value(std::string& out, const std::uint8_t* p) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  char buf[64];
-  // Shortest text that parses back to the identical value (floats included: exact round trips).
-  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, end);
-}
-
-void append_element(std::string& out, const FieldSpec& s, const std::uint8_t* p) {
-  switch (s.kind) {
-    case ScalarKind::Float: return s.size == 8 ? append_value<double>(out, p) : append_value<float>(out, p);
-    case ScalarKind::Int:
-      switch (s.size) {
-        case 1: return append_value<std::int8_t>(out, p);
-        case 2: return append_value<std::int16_t>(out, p);
-        case 4: return append_value<std::int32_t>(out, p);
-        default: return append_value<std::int64_t>(out, p);
-      }
-    case ScalarKind::Uint:
-      switch (s.size) {
-        case 1: return append_value<std::uint8_t>(out, p);
-        case 2: return append_value<std::uint16_t>(out, p);
-        case 4: return append_value<std::uint32_t>(out, p);
-        default: return append_value<std::uint64_t>(out, p);
-      }
-  }
-}
 
 void write_ascii(std::ostream& os, const PointCloud& cloud) {
   std::string buf;
@@ -109,7 +81,7 @@ void write_ascii(std::ostream& os, const PointCloud& cloud) {
       for (int c = 0; c < f.spec.count; ++c) {
         if (!first) buf += ' ';
         first = false;
-        append_element(buf, f.spec, p + std::size_t(c) * f.spec.size);
+        detail::append_scalar_text(buf, f.spec, p + std::size_t(c) * f.spec.size);
       }
     }
     buf += '\n';

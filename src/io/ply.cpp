@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "scalar_text.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/io/atomic_file.hpp"
 
@@ -40,34 +41,6 @@ const char* ply_type(const FieldSpec& s) {
 
 bool widened(const FieldSpec& s) { return s.kind != ScalarKind::Float && s.size == 8; }
 
-template <typename T>
-void append_text(std::string& out, const std::uint8_t* p) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  char buf[64];
-  auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, end);
-}
-
-void append_element_text(std::string& out, const FieldSpec& s, const std::uint8_t* p) {
-  switch (s.kind) {
-    case ScalarKind::Float: return s.size == 8 ? append_text<double>(out, p) : append_text<float>(out, p);
-    case ScalarKind::Int:
-      switch (s.size) {
-        case 1: return append_text<std::int8_t>(out, p);
-        case 2: return append_text<std::int16_t>(out, p);
-        case 4: return append_text<std::int32_t>(out, p);
-        default: return append_text<std::int64_t>(out, p);  // integral text, read as double
-      }
-    case ScalarKind::Uint:
-      switch (s.size) {
-        case 1: return append_text<std::uint8_t>(out, p);
-        case 2: return append_text<std::uint16_t>(out, p);
-        case 4: return append_text<std::uint32_t>(out, p);
-        default: return append_text<std::uint64_t>(out, p);
-      }
-  }
-}
 
 }  // namespace
 
@@ -125,7 +98,7 @@ void write_ply(const PointCloud& cloud, const std::filesystem::path& path, bool 
             }
           } else {
             if (!first) buf += ' ';
-            append_element_text(buf, f.spec, e);
+            detail::append_scalar_text(buf, f.spec, e);
           }
           first = false;
         }

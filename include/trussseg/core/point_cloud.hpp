@@ -26,6 +26,32 @@ struct FieldSpec {
   bool operator==(const FieldSpec&) const = default;
 };
 
+/// Calls f(T{}) with a value of the C++ type that stores the spec's elements (float, double,
+/// std::int8_t ... std::uint64_t): the one place that maps TYPE/SIZE to a type, for every
+/// reader, writer and accessor. A spec that passed the readers' checks always maps; an unchecked
+/// size falls to the 8-byte type of its kind.
+template <typename F>
+decltype(auto) visit_scalar(const FieldSpec& spec, F&& f) {
+  switch (spec.kind) {
+    case ScalarKind::Int:
+      switch (spec.size) {
+        case 1: return f(std::int8_t{});
+        case 2: return f(std::int16_t{});
+        case 4: return f(std::int32_t{});
+        default: return f(std::int64_t{});
+      }
+    case ScalarKind::Uint:
+      switch (spec.size) {
+        case 1: return f(std::uint8_t{});
+        case 2: return f(std::uint16_t{});
+        case 4: return f(std::uint32_t{});
+        default: return f(std::uint64_t{});
+      }
+    case ScalarKind::Float: break;
+  }
+  return spec.size == 8 ? f(double{}) : f(float{});
+}
+
 /// One field's values for every point, point-major, in the machine's (little-endian) byte order.
 struct Field {
   FieldSpec spec;
