@@ -9,7 +9,8 @@
 #   MODELS      model directories to compare (default: every models/pointnet-* and models/pointnet2-*)
 #   TEST_COUNT  scans per test set (default 10; the paper uses more, see docs/learning.md)
 #   TEST_SEED   seed of the simulated test sets (default 7)
-# Test sets are simulated once into OUTDIR/data and reused. The paper's values are read from
+# Test sets are simulated once into OUTDIR/data/<set>-n<count>-s<seed> and reused; each model's
+# results are cached per test set and redone when its model.pt is newer. The paper's values are read from
 # scripts/figure7_paper.csv (fill in what you have; empty cells print as "-").
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
@@ -24,26 +25,27 @@ fi
 [ -n "$MODELS" ] || { echo "figure7: no model directories (set MODELS)" >&2; exit 2; }
 mkdir -p "$out/data" "$out/json"
 
+tag="n$count-s$seed"  # one directory per test set: evaluate reads every scan of its directory
 for set in ortho-test crossed-test; do
-  "$T" simulate --scene "$set" --count "$count" --seed "$seed" --out "$out/data/$set" >/dev/null
+  "$T" simulate --scene "$set" --count "$count" --seed "$seed" --out "$out/data/$set-$tag" >/dev/null
 done
 
 for m in $MODELS; do
   name="$(basename "$m")"
   for set in ortho-test crossed-test; do
     for rule in pr roc; do
-      j="$out/json/$name.$set.$rule.json"
+      j="$out/json/$name.$set-$tag.$rule.json"
       if [ ! -s "$j" ] || [ "$m/model.pt" -nt "$j" ]; then
         echo "figure7: $name on $set ($rule)" >&2
-        "$T" evaluate --method learned --model "$m" --threshold "$rule" --data "$out/data/$set" --json "$j" >/dev/null
+        "$T" evaluate --method learned --model "$m" --threshold "$rule" --data "$out/data/$set-$tag" --json "$j" >/dev/null
       fi
     done
   done
 done
 
-"$py" - "$out" "$here/scripts/figure7_paper.csv" $MODELS <<'PY'
+"$py" - "$out" "$here/scripts/figure7_paper.csv" "$tag" $MODELS <<'PY'
 import csv, json, os, sys
-out, paper_csv, models = sys.argv[1], sys.argv[2], sys.argv[3:]
+out, paper_csv, tag, models = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4:]
 paper = {}
 if os.path.exists(paper_csv):
     for r in csv.DictReader(open(paper_csv)):
@@ -54,7 +56,7 @@ for m in models:
     kind, feats = meta["architecture"]["kind"], meta["input"]["features"]
     for s in ("ortho-test", "crossed-test"):
         for rule in ("pr", "roc"):
-            rep = json.load(open(os.path.join(out, "json", f"{os.path.basename(m)}.{s}.{rule}.json")))
+            rep = json.load(open(os.path.join(out, "json", f"{os.path.basename(m)}.{s}-{tag}.{rule}.json")))
             summ = rep["summary"]["mean"] if "summary" in rep else rep["mean"]
             lat = rep.get("latency_ms", {}).get("mean")
             rows.append(dict(model=kind, features=feats, set=s, rule=rule.upper(), iou=100 * summ["iou"],
