@@ -12,7 +12,7 @@
 
 namespace {
 
-long minor_faults() {
+[[maybe_unused]] long minor_faults() {  // unused where the test skips itself
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_minflt;
