@@ -135,7 +135,7 @@ std::string model_card(const nlohmann::json& m) {
             ? "- fine-tuned from " + t["initialized_from"]["model"].get<std::string>() + " (" +
                   std::to_string(t["initialized_from"]["epochs_run"].get<int>()) + " epochs, " +
                   std::to_string(int(t["initialized_from"]["seconds"].get<double>())) + " s, data " +
-                  t["initialized_from"]["data"].dump() + "); the epochs and time below are this run's\n"
+                  t["initialized_from"]["data"].dump() + "); the other lines describe this run\n"
             : std::string())
     << "- seed " << t["seed"].get<std::uint64_t>() << ", device " << t["device"].get<std::string>() << ", "
     << int(t["seconds"].get<double>()) << " s of training\n\n"
