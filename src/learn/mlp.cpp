@@ -27,9 +27,9 @@ torch::Tensor ScanNormImpl::forward(const torch::Tensor& x, const std::vector<st
   std::int64_t begin = 0;
   for (std::int64_t end : offset) {
     const torch::Tensor s = x.slice(0, begin, end);
-    const torch::Tensor mean = s.mean(0, /*keepdim=*/true);
-    const torch::Tensor var = (s - mean).pow(2).mean(0, /*keepdim=*/true);
-    parts.push_back((s - mean) * torch::rsqrt(var + 1e-5));
+    const torch::Tensor centred = s - s.mean(0, /*keepdim=*/true);
+    const torch::Tensor var = centred.pow(2).mean(0, /*keepdim=*/true);
+    parts.push_back(centred * torch::rsqrt(var + 1e-5));
     begin = end;
   }
   return torch::cat(parts, 0) * weight_ + bias_;
