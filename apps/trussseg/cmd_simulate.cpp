@@ -12,6 +12,7 @@
 #include "trussseg/core/error.hpp"
 #include "trussseg/sim/bar.hpp"
 #include "trussseg/sim/dataset.hpp"
+#include "trussseg/sim/scene_presets.hpp"
 
 namespace trussseg::cli {
 namespace {
@@ -87,8 +88,8 @@ class Progress {
 void add_simulate_command(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
   auto* cmd = app.add_subcommand("simulate", "Simulate labelled LiDAR scans of a scene into a directory of PCD files");
-  cmd->add_option("--scene", args->scene, "Scene preset (ortho-test, crossed-test, train) or YAML file")->capture_default_str();
-  cmd->add_option("--sensor", args->sensor, "Sensor preset (os1-128, os1-64, vlp-16) or YAML file")->capture_default_str();
+  cmd->add_option("--scene", args->scene, "Scene preset (" + join_names(scene_preset_names()) + ") or YAML file")->capture_default_str();
+  cmd->add_option("--sensor", args->sensor, "Sensor preset (" + join_names(sensor_preset_names()) + ") or YAML file")->capture_default_str();
   cmd->add_option("--count", args->count, "Number of scans in the dataset (all shards together)")->required();
   cmd->add_option("--out", args->out, "Output directory (created; existing valid scans are kept: resume)")->required();
   cmd->add_option("--seed", args->seed, "Dataset seed: every scan derives from (seed, index) alone")->capture_default_str();

@@ -9,6 +9,7 @@
 #include "trussseg/core/error.hpp"
 #include "trussseg/sim/mesh_io.hpp"
 #include "trussseg/sim/scene.hpp"
+#include "trussseg/sim/scene_presets.hpp"
 #include "trussseg/sim/sdf.hpp"
 #include "trussseg/sim/truss.hpp"
 
@@ -128,7 +129,8 @@ void add_truss_command(CLI::App& app) {
   cmd->add_option("--mesh", o->mesh, "write the labelled mesh to this .ply or .obj file");
   cmd->add_option("--name", o->name, "model name in the SDF")->capture_default_str();
   cmd->add_option("--scene", o->scene,
-                  "instead of a bare structure, a scene preset (ortho-test, crossed-test, train) or YAML file: "
+                  "instead of a bare structure, a scene preset (" + join_names(scene_preset_names()) +
+                      ") or YAML file: "
                   "--mesh gets the whole world (terrain and trees label 0), --sdf its structure");
   cmd->add_option("--seed", o->seed, "with --scene: the scene's seed")->capture_default_str();
   cmd->callback([o, cmd] {

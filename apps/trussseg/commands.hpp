@@ -3,6 +3,8 @@
 // A subcommand's callback throws trussseg::InputError for bad input; main() turns that into one
 // line on stderr and exit code 2.
 #include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
 
 namespace trussseg::cli {
 
@@ -14,5 +16,12 @@ void add_segment_command(CLI::App& app);   // cmd_segment.cpp
 void add_evaluate_command(CLI::App& app);  // cmd_evaluate.cpp
 void add_tune_command(CLI::App& app);      // cmd_tune.cpp
 void add_train_command(CLI::App& app);     // cmd_train.cpp
+
+/// "a, b, c": for help texts that list presets, so they never go stale.
+inline std::string join_names(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
 
 }  // namespace trussseg::cli

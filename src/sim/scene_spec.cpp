@@ -273,7 +273,7 @@ SceneSpec load_scene_spec(const std::string& preset_or_path) {
   std::ifstream in(preset_or_path, std::ios::binary);
   if (!in) {
     std::string names;
-    for (const auto& p : builtin_scene_presets()) names += (names.empty() ? "" : ", ") + std::string(p.name);
+    for (const auto& n : scene_preset_names()) names += (names.empty() ? "" : ", ") + n;
     throw InputError(preset_or_path + ": no such scene file or preset (presets: " + names + ")");
   }
   std::ostringstream text;

@@ -44,7 +44,7 @@ std::size_t terrain_triangles(const Scene& s) {
 TEST(ScenePresets, EmbeddedTextMatchesConfigFiles) {
   std::set<std::string> names;
   for (const auto& p : builtin_scene_presets()) names.insert(std::string(p.name));
-  for (const char* n : {"ortho-test", "crossed-test", "train"}) EXPECT_TRUE(names.count(n)) << n;
+  for (const char* n : {"ortho-test", "crossed-test", "train", "train-trees"}) EXPECT_TRUE(names.count(n)) << n;
   for (const auto& p : builtin_scene_presets()) {
     const auto file = std::filesystem::path(TRUSSSEG_SOURCE_DIR) / "configs" / "scenes" / (std::string(p.name) + ".yaml");
     EXPECT_EQ(read_text(file), std::string(p.yaml)) << file;

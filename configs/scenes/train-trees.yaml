@@ -1,0 +1,35 @@
+# train-trees: the `train` scene with fewer bars and more, closer trees: still loose
+# parallelepipeds only (paper section 6.1.2, never a lattice), but with trees seen between and
+# beyond the bars. A new scene is drawn for every scan. Built into trussseg (the build compiles
+# this text in), so `--scene train-trees` works without this file.
+# Why: trees are placed only where they touch no bar, so among `train`'s 60-120 bars within 10 m
+# almost none find room: 0.2 % of a `train` scan's returns are trees within 12 m of the sensor,
+# against 1.8 % in ortho-test, where a sensor inside the lattice sees trees through its openings.
+# Those trees were PointNet++'s main false positives on ortho-test (docs/learning.md). Here 40-100
+# bars and 15-30 trees from 2 m give 2.6 % such returns and 27 % structure (20 scans, seed 11).
+# The shared keys are documented in ortho-test.yaml and train.yaml.
+name: train-trees
+placement: fixed
+redraw_per_scan: true
+sensor_clearance: 0.3
+sensor_min_height: 0.5
+fixed_sensor_position: [0, 0, 1.5]
+random_bars:
+  count: [40, 100]
+  length: [1, 6]
+  width: [0.1, 0.3]
+  distance: [0.5, 10]
+  max_elevation: 3.0
+  profile: box
+  labels: face
+terrain:
+  extent: 60
+  cell: 0.5
+  amplitude: 0.6
+  wavelength: 25
+  roughness: 0.03
+  flatten_margin: 3.0
+trees:
+  count: [15, 30]
+  height: [4, 12]
+  distance: [2, 20]
