@@ -45,6 +45,11 @@ target_include_directories(trussseg_core PRIVATE ${LZF_INCLUDE_DIR})
 target_link_libraries(trussseg_core
   PUBLIC Eigen3::Eigen TBB::tbb yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE embree nanoflann::nanoflann PNG::PNG ${LZF_LIBRARY})
+# The core neither reads errno after a math call nor traps floating-point exceptions. Without these
+# two flags GCC keeps sqrt and division out of SIMD loops (it must call libm to set errno, and may
+# not compute a lane's division that the scalar code would have skipped), e.g. the block
+# eigen-solver of the normals. Neither changes a result: rounding stays IEEE (no -ffast-math).
+target_compile_options(trussseg_core PRIVATE -fno-math-errno -fno-trapping-math)
 configure_file(include/trussseg/version.hpp.in include/trussseg/version.hpp @ONLY)
 # Scene presets: the text of configs/scenes/*.yaml compiled into the core library, so that
 # `--scene NAME` works from any directory; editing a preset file re-runs this step.

@@ -46,8 +46,45 @@ Normals normals_from_neighbourhoods(std::span<const Eigen::Vector3f> points, con
   if (lists.count.size() != points.size()) throw InputError("normals: neighbour lists do not match the cloud");
   if (spread_ratio) spread_ratio->assign(points.size(), nan);
   if (main_axis) main_axis->assign(points.size(), Eigen::Vector3f::Constant(nan));
+  const bool want_axis = main_axis != nullptr;
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 4096),
                     [&](const tbb::blocked_range<std::size_t>& range) {
+    // The covariances of up to kSize points with a neighbourhood are gathered into one block and
+    // decomposed together (SIMD lanes), then each point's results are written out.
+    constexpr int kSize = detail::Eigen3Block::kSize;
+    detail::Eigen3Block block;
+    std::size_t member[kSize];
+    int filled = 0;
+    auto flush = [&] {
+      for (int b = filled; b < kSize; ++b)  // idle lanes: a well-conditioned matrix, results unused
+        block.a00[b] = 1, block.a11[b] = 2, block.a22[b] = 3, block.a01[b] = block.a02[b] = block.a12[b] = 0;
+      detail::symmetric_eigen3_block(block, want_axis);
+      for (int b = 0; b < filled; ++b) {
+        const std::size_t i = member[b];
+        detail::SymmetricEigen3 es;
+        if (block.ok[b]) {
+          es.values = {block.l0[b], block.l1[b], block.l2[b]};
+          es.smallest = {block.sx[b], block.sy[b], block.sz[b]};
+          es.largest = {block.gx[b], block.gy[b], block.gz[b]};
+        } else {
+          Eigen::Matrix3f cov;
+          cov << block.a00[b], block.a01[b], block.a02[b], block.a01[b], block.a11[b], block.a12[b], block.a02[b],
+              block.a12[b], block.a22[b];
+          es = detail::symmetric_eigen3_double(cov);
+        }
+        const Eigen::Vector3f& ev = es.values;  // ascending
+        const float total = ev.sum();
+        Eigen::Vector3f normal = es.smallest;
+        if (!(total > 0) || !normal.allFinite() || normal.squaredNorm() < 0.5f) continue;
+        normal.normalize();
+        if (normal.dot(viewpoint - points[i]) < 0) normal = -normal;
+        out.normal[i] = normal;
+        out.curvature[i] = ev[0] / total;
+        if (spread_ratio) (*spread_ratio)[i] = ev[2] > 0 ? ev[1] / ev[2] : 0.0f;
+        if (main_axis) (*main_axis)[i] = es.largest;
+      }
+      filled = 0;
+    };
     for (std::size_t i = range.begin(); i < range.end(); ++i) {
       auto nb = lists.of(i);
       if (nb.size() < 3) continue;
@@ -65,22 +102,13 @@ Normals normals_from_neighbourhoods(std::span<const Eigen::Vector3f> points, con
       }
       const float inv = 1.0f / float(nb.size());
       const float mx = sx * inv, my = sy * inv, mz = sz * inv;
-      Eigen::Matrix3f cov;
-      cov(0, 0) = sxx * inv - mx * mx, cov(0, 1) = sxy * inv - mx * my, cov(0, 2) = sxz * inv - mx * mz;
-      cov(1, 1) = syy * inv - my * my, cov(1, 2) = syz * inv - my * mz, cov(2, 2) = szz * inv - mz * mz;
-      cov(1, 0) = cov(0, 1), cov(2, 0) = cov(0, 2), cov(2, 1) = cov(1, 2);
-      const detail::SymmetricEigen3 es = detail::symmetric_eigen3(cov, main_axis != nullptr);
-      const Eigen::Vector3f& ev = es.values;  // ascending
-      const float total = ev.sum();
-      Eigen::Vector3f normal = es.smallest;
-      if (!(total > 0) || !normal.allFinite() || normal.squaredNorm() < 0.5f) continue;
-      normal.normalize();
-      if (normal.dot(viewpoint - points[i]) < 0) normal = -normal;
-      out.normal[i] = normal;
-      out.curvature[i] = ev[0] / total;
-      if (spread_ratio) (*spread_ratio)[i] = ev[2] > 0 ? ev[1] / ev[2] : 0.0f;
-      if (main_axis) (*main_axis)[i] = es.largest;
+      block.a00[filled] = sxx * inv - mx * mx, block.a01[filled] = sxy * inv - mx * my;
+      block.a02[filled] = sxz * inv - mx * mz, block.a11[filled] = syy * inv - my * my;
+      block.a12[filled] = syz * inv - my * mz, block.a22[filled] = szz * inv - mz * mz;
+      member[filled++] = i;
+      if (filled == kSize) flush();
     }
+    if (filled > 0) flush();
   });
   return out;
 }

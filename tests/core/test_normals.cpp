@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <random>
 
@@ -22,6 +23,16 @@ double fraction_within(const Normals& n, const tt::Scan& scan, float deg, std::s
     if (n.normal[i].allFinite() && n.normal[i].dot(scan.normal[i]) > cos_tol) ++ok;
   }
   return total ? double(ok) / double(total) : 0.0;
+}
+
+/// Two bars and a sphere on the ground, 512 x 128 rays, 5 mm range noise.
+tt::Scan noisy_scan() {
+  tt::Scene scene;
+  scene.bars.push_back(tt::vertical_bar(3, 0));
+  scene.bars.push_back(tt::vertical_bar(-2, 2.5f));
+  scene.spheres.push_back({Eigen::Vector3f(-4, -3, 0), 1.5f});
+  scene.max_range = 20.0f;
+  return tt::cast(scene, 512, 128, 45.0f, 0.005f);
 }
 
 }  // namespace
@@ -82,12 +93,7 @@ TEST(Normals, OrganizedScanOfGroundAndSphereMatchesAnalyticNormals) {
 }
 
 TEST(Normals, OrganizedAndTreePathsAgreeOnNoisyScan) {
-  tt::Scene scene;
-  scene.bars.push_back(tt::vertical_bar(3, 0));
-  scene.bars.push_back(tt::vertical_bar(-2, 2.5f));
-  scene.spheres.push_back({Eigen::Vector3f(-4, -3, 0), 1.5f});
-  scene.max_range = 20.0f;
-  tt::Scan scan = tt::cast(scene, 512, 128, 45.0f, 0.005f);
+  const tt::Scan scan = noisy_scan();
   Normals a = estimate_normals(scan.points, NormalsConfig{}, scan.width, scan.height);
   Normals b = estimate_normals(scan.points, NormalsConfig{});
   std::size_t agree = 0, valid = 0;
@@ -148,4 +154,48 @@ TEST(Normals, BadConfigThrowsInputError) {
   EXPECT_THROW(estimate_normals(pts, bad, 5, 2), InputError);
   std::vector<std::uint8_t> wrong_mask(3, 1);
   EXPECT_THROW(estimate_normals(pts, wrong_mask, NormalsConfig{}, 0, 0), InputError);
+}
+
+// The block (SIMD) solver inside normals_from_neighbourhoods against an independent per-point
+// reference on the same lists: the covariance in double and Eigen's iterative solver. Covers full
+// and partial blocks, points without neighbours between members, and the spread and axis outputs.
+TEST(Normals, BlockSolverMatchesPerPointDoublePrecisionReference) {
+  const tt::Scan scan = noisy_scan();
+  const NeighbourLists lists = normal_neighbourhoods(scan.points, {}, NormalsConfig{}, scan.width, scan.height);
+  std::vector<float> spread;
+  std::vector<Eigen::Vector3f> axis;
+  const Normals got = normals_from_neighbourhoods(scan.points, lists, Eigen::Vector3f::Zero(), &spread, &axis);
+  std::size_t compared = 0, normal_off = 0;
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const auto nb = lists.of(i);
+    if (nb.size() < 3) {
+      EXPECT_FALSE(got.normal[i].allFinite()) << i;
+      continue;
+    }
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (std::int32_t j : nb) mean += scan.points[std::size_t(j)].cast<double>();
+    mean /= double(nb.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (std::int32_t j : nb) {
+      const Eigen::Vector3d d = scan.points[std::size_t(j)].cast<double>() - mean;
+      cov += d * d.transpose();
+    }
+    cov /= double(nb.size());
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    const Eigen::Vector3d l = es.eigenvalues().cwiseMax(0.0);
+    if (!(l.sum() > 0)) continue;
+    ASSERT_TRUE(got.normal[i].allFinite()) << i;
+    ++compared;
+    const double scale = l[2];
+    EXPECT_NEAR(got.curvature[i], l[0] / l.sum(), 2e-4) << i;
+    EXPECT_NEAR(spread[i], l[1] / l[2], 2e-3) << i;
+    // Directions only where their eigenvalue is separated (else any vector of the plane is right).
+    if ((l[1] - l[0]) / scale > 1e-2 && std::abs(got.normal[i].cast<double>().dot(es.eigenvectors().col(0))) < 0.9995)
+      ++normal_off;
+    if ((l[2] - l[1]) / scale > 1e-2)
+      EXPECT_GT(std::abs(axis[i].cast<double>().dot(es.eigenvectors().col(2))), 0.9995) << i;
+    EXPECT_GE(got.normal[i].dot(-scan.points[i]), 0.0f) << i;  // faces the sensor
+  }
+  EXPECT_GT(compared, scan.points.size() / 3);  // the rest is sky (no return)
+  EXPECT_EQ(normal_off, 0u);
 }
