@@ -103,6 +103,21 @@ nlohmann::json describe_model(const ModelSpec& spec, const TrainOptions& o, cons
 
 namespace {
 
+/// "- fine-tuned from A (...); A was fine-tuned from B (...); ..." down the recorded chain, or "".
+std::string fine_tuning_line(const nlohmann::json& training) {
+  std::string line;
+  std::string previous;
+  for (const nlohmann::json* f = training.contains("initialized_from") ? &training["initialized_from"] : nullptr; f;
+       f = f->contains("initialized_from") ? &(*f)["initialized_from"] : nullptr) {
+    const std::string name = f->value("model", std::string("?"));
+    line += (line.empty() ? "- fine-tuned from " : "; " + previous + " was fine-tuned from ") + name + " (" +
+            std::to_string(f->value("epochs_run", 0)) + " epochs, " + std::to_string(int(f->value("seconds", 0.0))) +
+            " s, data " + f->value("data", nlohmann::json()).dump() + ")";
+    previous = name;
+  }
+  return line.empty() ? line : line + "; the other lines describe this run\n";
+}
+
 std::string model_card(const nlohmann::json& m) {
   std::ostringstream o;
   const auto& a = m["architecture"];
@@ -131,12 +146,7 @@ std::string model_card(const nlohmann::json& m) {
     << ", ReduceLROnPlateau (0.1, patience 3), early stopping after " << t["early_stopping_patience"].get<int>() << "\n"
     << "- augmentation: yaw rotation " << (t["augmentation"]["yaw_rotation"].get<bool>() ? "on" : "off")
     << ", jitter sigma " << t["augmentation"]["jitter_sigma_m"].get<double>() << " m\n"
-    << (t.contains("initialized_from")
-            ? "- fine-tuned from " + t["initialized_from"]["model"].get<std::string>() + " (" +
-                  std::to_string(t["initialized_from"]["epochs_run"].get<int>()) + " epochs, " +
-                  std::to_string(int(t["initialized_from"]["seconds"].get<double>())) + " s, data " +
-                  t["initialized_from"]["data"].dump() + "); the other lines describe this run\n"
-            : std::string())
+    << fine_tuning_line(t)
     << "- seed " << t["seed"].get<std::uint64_t>() << ", device " << t["device"].get<std::string>() << ", "
     << int(t["seconds"].get<double>()) << " s of training\n\n"
     << "## Validation (held-out training-distribution scans, mean over scans)\n\n"

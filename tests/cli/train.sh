@@ -114,6 +114,20 @@ assert f["model"] == "m" and f["epochs_run"] == 1, f
 PY
   grep -q "fine-tuned from m" "$dir/ft/MODEL_CARD.md" || { echo "FAIL init: model card does not say so"; fail=1; }
 fi
+# Fine-tuning a fine-tuned model keeps the whole chain.
+if ! "$T" train --model pointnet --data "$dir/data" --out "$dir/ft2" --epochs 1 --points 128 --val-split 0.34 \
+    --init "$dir/ft" >"$dir/out" 2>"$dir/err"; then
+  echo "FAIL init chain: $(head -3 "$dir/err")"
+  fail=1
+else
+  $py - "$dir/ft2/model.json" <<'PY' || fail=1
+import json, sys
+f = json.load(open(sys.argv[1]))["training"]["initialized_from"]
+assert f["model"] == "ft" and f["initialized_from"]["model"] == "m", f
+PY
+  grep -q "fine-tuned from ft (.*; ft was fine-tuned from m (" "$dir/ft2/MODEL_CARD.md" ||
+    { echo "FAIL init chain: model card does not name both"; fail=1; }
+fi
 expect_fail init-features "--init" train --model pointnet --features VN --data "$dir/data" --out "$dir/x" --init "$dir/m"
 expect_fail init-model "--init" train --model pointnet2 --data "$dir/data" --out "$dir/x" --init "$dir/m"
 expect_fail init-missing "--init" train --model pointnet --data "$dir/data" --out "$dir/x" --init "$dir/nothing"

@@ -78,6 +78,8 @@ void run_train(const TrainRequest& a) {
                         {"epochs_run", t.value("epochs_run", 0)},
                         {"seconds", t.value("seconds", 0.0)},
                         {"data", base.meta.value("data", nlohmann::json())}};
+    // A base that was itself fine-tuned keeps its own provenance: the chain back to the first run.
+    if (t.contains("initialized_from")) initialized_from["initialized_from"] = t["initialized_from"];
   }
 
   if (opt.resume && !fs::exists(fs::path(a.out) / "train_state.json"))
