@@ -128,6 +128,28 @@ PY
   grep -q "fine-tuned from ft (.*; ft was fine-tuned from m (" "$dir/ft2/MODEL_CARD.md" ||
     { echo "FAIL init chain: model card does not name both"; fail=1; }
 fi
+# A fine-tuning run killed after its first checkpoint and resumed (without --init) still records
+# its base, and leaves no fine_tuning.json behind.
+"$T" train --model pointnet --data "$dir/data" --out "$dir/ftk" --epochs 500 --points 128 --val-split 0.34 \
+  --init "$dir/m" >/dev/null 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do
+  [ -f "$dir/ftk/train_state.json" ] && break
+  sleep 0.05
+done
+kill -9 "$pid" 2>/dev/null
+wait "$pid" 2>/dev/null
+if ! "$T" train --model pointnet --data "$dir/data" --out "$dir/ftk" --epochs 2 --points 128 --val-split 0.34 \
+    --resume >"$dir/out" 2>"$dir/err"; then
+  echo "FAIL init resume: $(head -3 "$dir/err")"
+  fail=1
+else
+  $py - "$dir/ftk/model.json" <<'PY' || fail=1
+import json, sys
+assert json.load(open(sys.argv[1]))["training"]["initialized_from"]["model"] == "m"
+PY
+  [ ! -e "$dir/ftk/fine_tuning.json" ] || { echo "FAIL init resume: fine_tuning.json left behind"; fail=1; }
+fi
 expect_fail init-features "--init" train --model pointnet --features VN --data "$dir/data" --out "$dir/x" --init "$dir/m"
 expect_fail init-model "--init" train --model pointnet2 --data "$dir/data" --out "$dir/x" --init "$dir/m"
 expect_fail init-missing "--init" train --model pointnet --data "$dir/data" --out "$dir/x" --init "$dir/nothing"

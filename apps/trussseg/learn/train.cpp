@@ -10,6 +10,7 @@
 
 #include "learn/plugin.hpp"
 #include "trussseg/core/error.hpp"
+#include "trussseg/io/atomic_file.hpp"
 #include "trussseg/io/pcd.hpp"
 #include "trussseg/io/pcd_directory.hpp"
 #include "trussseg/learn/device.hpp"
@@ -84,6 +85,17 @@ void run_train(const TrainRequest& a) {
 
   if (opt.resume && !fs::exists(fs::path(a.out) / "train_state.json"))
     throw InputError("--resume: " + a.out + " has no unfinished training to resume");
+  // A fine-tuning run records its base beside its checkpoints, so that a resumed run (which takes
+  // no --init) still describes itself as fine-tuned; removed with them when the model is written.
+  const fs::path fine_tuning_path = fs::path(a.out) / "fine_tuning.json";
+  if (opt.resume && fs::exists(fine_tuning_path)) {
+    std::ifstream in(fine_tuning_path);
+    try {
+      initialized_from = nlohmann::json::parse(in);
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(fine_tuning_path.string() + ": malformed: " + e.what());
+    }
+  }
   std::vector<fs::path> files = list_pcd_files(a.data);
   if (a.max_scans > 0 && files.size() > a.max_scans) files.resize(a.max_scans);
   if (files.size() < 2) throw InputError("--data " + a.data + ": needs at least 2 scans (training and validation)");
@@ -114,6 +126,10 @@ void run_train(const TrainRequest& a) {
     std::fprintf(stderr, "%sepoch %d/%d: train loss %.4f, val loss %.4f, val IoU %.2f %%, lr %.1e, %.1f s\n",
                  tty ? "\r\033[K" : "", e.epoch, epochs, e.train_loss, e.val_loss, 100 * e.val_iou, e.lr, e.seconds);
   };
+  if (!opt.resume && !initialized_from.is_null()) {
+    fs::create_directories(a.out);
+    write_file_atomically(fine_tuning_path, [&](std::ostream& o) { o << initialized_from.dump(2) << '\n'; });
+  }
   const learn::TrainSummary s = learn::train_model(train, val, opt, a.out, cb);
 
   nlohmann::json data{{"directory", fs::path(a.data).lexically_normal().filename().string()},
@@ -132,6 +148,7 @@ void run_train(const TrainRequest& a) {
   if (!initialized_from.is_null()) meta["training"]["initialized_from"] = initialized_from;
   meta["program"] = std::string("trussseg ") + kVersion;
   learn::write_model_dir(a.out, meta);
+  fs::remove(fine_tuning_path);
   std::printf("train: %s: best epoch %d of %zu, val IoU %.2f %% (PR threshold %.4f), %.2f %% (ROC threshold %.4f), %.0f s\n",
               a.out.c_str(), s.best_epoch, s.epochs.size(), 100 * s.val_at_pr.iou, s.pr.threshold,
               100 * s.val_at_roc.iou, s.roc.threshold, s.seconds);
