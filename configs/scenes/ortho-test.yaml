@@ -16,6 +16,9 @@ sensor_clearance: 0.3
 sensor_min_height: 0.5
 # Sensor position for placement: fixed (scene frame: z = 0 is the ground under the origin).
 fixed_sensor_position: [0, 0, 1.5]
+# Placement fixed only: draw the sensor's z per scene uniformly from [min, max] (scene frame)
+# instead of taking fixed_sensor_position's. Unset by default.
+# fixed_sensor_height: [1, 6]
 structure:
   # orthogonal | crossed | tower (tower: size x, y is the base, z the height)
   layout: orthogonal

@@ -1,12 +1,17 @@
-# train-trees: the `train` scene with fewer bars and more, closer trees: still loose
-# parallelepipeds only (paper section 6.1.2, never a lattice), but with trees seen between and
-# beyond the bars. A new scene is drawn for every scan. Built into trussseg (the build compiles
-# this text in), so `--scene train-trees` works without this file.
+# train-trees: the `train` scene with fewer bars, more and closer trees, and the sensor at any
+# height from 1 to 6 m: still loose parallelepipeds only (paper section 6.1.2, never a lattice),
+# but with trees seen between and beyond the bars, and bars seen from above. A new scene is drawn
+# for every scan. Built into trussseg (the build compiles this text in), so `--scene train-trees`
+# works without this file.
 # Why: trees are placed only where they touch no bar, so among `train`'s 60-120 bars within 10 m
 # almost none find room: 0.2 % of a `train` scan's returns are trees within 12 m of the sensor,
 # against 1.8 % in ortho-test, where a sensor inside the lattice sees trees through its openings.
 # Those trees were PointNet++'s main false positives on ortho-test (docs/learning.md). Here 40-100
 # bars and 15-30 trees from 2 m give 2.6 % such returns and 27 % structure (20 scans, seed 11).
+# The sensor height: a test sensor is anywhere inside the lattice, often metres above its bottom
+# bars, which lie on the ground; `train` only ever looks from 1.5 m. PointNet++ fine-tuned on the
+# 1.5 m version of this scene missed 48 % of those bottom-bar returns in a crossed-test scan (sensor
+# at 3 m) and almost none above 0.5 m (docs/learning.md).
 # The shared keys are documented in ortho-test.yaml and train.yaml.
 name: train-trees
 placement: fixed
@@ -14,12 +19,13 @@ redraw_per_scan: true
 sensor_clearance: 0.3
 sensor_min_height: 0.5
 fixed_sensor_position: [0, 0, 1.5]
+fixed_sensor_height: [1, 6]
 random_bars:
   count: [40, 100]
   length: [1, 6]
   width: [0.1, 0.3]
   distance: [0.5, 10]
-  max_elevation: 3.0
+  max_elevation: 4.0
   profile: box
   labels: face
 terrain:

@@ -66,7 +66,7 @@ SensorPose sample_sensor_pose(const SceneSpec& spec, const Scene& scene, std::ui
   SplitMix64 rng(seed);
   SensorPose pose;
   if (spec.placement == SensorPlacement::Fixed) {
-    const Eigen::Vector3f& f = spec.fixed_sensor_position;
+    const Eigen::Vector3f& f = scene.fixed_sensor;
     const float lowest = scene.terrain.z.empty() ? f.z() : scene.terrain.height_at(f.x(), f.y()) + spec.sensor_min_height;
     pose.position = {f.x(), f.y(), std::max(f.z(), lowest)};
   } else {

@@ -21,6 +21,11 @@ Scene build_scene(const SceneSpec& spec, std::uint64_t seed) {
     throw InputError("scene " + spec.name + ": needs exactly one of a structure and random bars");
   Rng terrain_rng(derive_seed(seed, 1)), tree_rng(derive_seed(seed, 2)), bar_rng(derive_seed(seed, 3));
   Scene scene;
+  scene.fixed_sensor = spec.fixed_sensor_position;
+  if (spec.fixed_sensor_height) {
+    Rng height_rng(derive_seed(seed, 4));  // a stream of its own: the other parts stay as they were
+    scene.fixed_sensor.z() = float(height_rng.uniform(spec.fixed_sensor_height->x(), spec.fixed_sensor_height->y()));
+  }
   TreeObstacles keep_clear;
   Eigen::Vector2f centre(0, 0);
 
@@ -39,7 +44,7 @@ Scene build_scene(const SceneSpec& spec, std::uint64_t seed) {
     scene.label_count = truss->label_count;
   } else {
     const RandomBarsParams& p = *spec.random_bars;
-    const Eigen::Vector3f sensor = spec.fixed_sensor_position;
+    const Eigen::Vector3f sensor = scene.fixed_sensor;
     std::vector<Bar> bars = add_random_bars(scene.mesh, p, scene.terrain, sensor, spec.sensor_clearance, 1, bar_rng);
     for (const Bar& b : bars) {
       scene.bars.push_back(segment_of(b));

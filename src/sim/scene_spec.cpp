@@ -244,6 +244,13 @@ SceneSpec parse_scene_spec(const std::string& yaml_text, const std::string& sour
   if (spec.sensor_min_height < 0 || spec.sensor_min_height > 1000)
     top.bad("sensor_min_height", "must be in [0, 1000] m");
   top.read_vector("fixed_sensor_position", spec.fixed_sensor_position);
+  if (top.has("fixed_sensor_height")) {
+    if (spec.placement != SensorPlacement::Fixed) top.bad("fixed_sensor_height", "needs placement: fixed");
+    float lo = 0, hi = 0;
+    top.read_range("fixed_sensor_height", lo, hi);
+    if (lo < 0 || hi > 1000) top.bad("fixed_sensor_height", "must lie in [0, 1000] m");
+    spec.fixed_sensor_height = Eigen::Vector2f(lo, hi);
+  }
   if (top.has("terrain")) {
     Map m(top.get("terrain"), source, "terrain");
     m.read("extent", spec.terrain.extent);
@@ -296,6 +303,7 @@ std::string scene_spec_json(const SceneSpec& spec) {
   j["sensor_clearance"] = spec.sensor_clearance;
   j["sensor_min_height"] = spec.sensor_min_height;
   j["fixed_sensor_position"] = vec(spec.fixed_sensor_position);
+  if (spec.fixed_sensor_height) j["fixed_sensor_height"] = vec(*spec.fixed_sensor_height);
   if (spec.structure) {
     const TrussParams& p = *spec.structure;
     json s;

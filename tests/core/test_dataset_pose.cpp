@@ -105,7 +105,7 @@ TEST(PoseSampler, FixedPoseStaysAboveTheGround) {
   Scene scene = two_bar_scene();
   SceneSpec spec;
   spec.placement = SensorPlacement::Fixed;
-  spec.fixed_sensor_position = {1, 2, 1.5f};
+  scene.fixed_sensor = {1, 2, 1.5f};  // build_scene's copy of spec.fixed_sensor_position
   EXPECT_EQ(sample_sensor_pose(spec, scene, 4).position, Eigen::Vector3f(1, 2, 1.5f));
   scene.terrain.z = {3, 3, 3, 3};  // a mound higher than the fixed position
   EXPECT_FLOAT_EQ(sample_sensor_pose(spec, scene, 4).position.z(), 3.0f + spec.sensor_min_height);

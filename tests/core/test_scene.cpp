@@ -151,8 +151,12 @@ TEST(Scene, BuildIsAPureFunctionOfSpecAndSeed) {
   }
 }
 
-TEST(Scene, TrainScenesKeepTheSensorClearAndVary) {
-  const SceneSpec spec = load_scene_spec("train");
+// Both training presets: train (sensor at a fixed height) and train-trees (height drawn per scene).
+class TrainScenes : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(TrainScenes, KeepTheSensorClearAndVary) {
+  const SceneSpec spec = load_scene_spec(GetParam());
+  std::set<float> heights;
   const RandomBarsParams& p = *spec.random_bars;
   std::set<std::size_t> counts;
   int standing = 0, lying = 0, leaning = 0;
@@ -162,7 +166,15 @@ TEST(Scene, TrainScenesKeepTheSensorClearAndVary) {
     ASSERT_LE(int(s.bars.size()), p.count_max);
     counts.insert(s.bars.size());
     EXPECT_EQ(s.label_count, 6u * s.bars.size());
-    EXPECT_GT(spec.fixed_sensor_position.z() - s.terrain.height_at(0, 0), spec.sensor_min_height);
+    EXPECT_GT(s.fixed_sensor.z() - s.terrain.height_at(0, 0), spec.sensor_min_height);
+    EXPECT_EQ(s.fixed_sensor.head<2>(), spec.fixed_sensor_position.head<2>());
+    if (spec.fixed_sensor_height) {
+      EXPECT_GE(s.fixed_sensor.z(), spec.fixed_sensor_height->x());
+      EXPECT_LE(s.fixed_sensor.z(), spec.fixed_sensor_height->y());
+    } else {
+      EXPECT_EQ(s.fixed_sensor, spec.fixed_sensor_position);
+    }
+    heights.insert(s.fixed_sensor.z());
     for (const BarSegment& b : s.bars) {
       const float len = (b.b - b.a).norm();
       EXPECT_GE(len, p.length_min - 1e-4f);
@@ -170,7 +182,7 @@ TEST(Scene, TrainScenesKeepTheSensorClearAndVary) {
       EXPECT_GE(2 * b.half_width, p.width_min - 1e-5f);
       EXPECT_LE(2 * b.half_width, p.width_max + 1e-5f);
       // Surface clearance: the axis distance minus the section's half-diagonal.
-      EXPECT_GT(point_segment_distance(spec.fixed_sensor_position, b.a, b.b) - b.half_width * 1.4143f,
+      EXPECT_GT(point_segment_distance(s.fixed_sensor, b.a, b.b) - b.half_width * 1.4143f,
                 spec.sensor_clearance);
       const Eigen::Vector2f foot = (std::abs(b.a.z() - b.b.z()) < 1e-5f ? 0.5f * (b.a + b.b) : b.a).head<2>();
       EXPECT_LE((foot - spec.fixed_sensor_position.head<2>()).norm(), p.distance_max + 1e-3f);
@@ -187,6 +199,7 @@ TEST(Scene, TrainScenesKeepTheSensorClearAndVary) {
     }
   }
   EXPECT_GT(counts.size(), 3u);
+  EXPECT_EQ(heights.size() > 10, spec.fixed_sensor_height.has_value());
   // Trees keep clear of every bar and of the sensor (tree triangles follow the terrain and bars).
   for (std::uint64_t seed = 0; seed < 5; ++seed) {
     const Scene s = build_scene(spec, seed);
@@ -196,7 +209,7 @@ TEST(Scene, TrainScenesKeepTheSensorClearAndVary) {
       ASSERT_EQ(s.mesh.labels[i], 0u);
       for (int k = 0; k < 3; ++k) {
         const Eigen::Vector3f v = s.mesh.vertices[s.mesh.triangles[i][k]];
-        EXPECT_GT((v - spec.fixed_sensor_position).norm(), spec.sensor_clearance);
+        EXPECT_GT((v - s.fixed_sensor).norm(), spec.sensor_clearance);
         for (const BarSegment& b : s.bars)
           ASSERT_GT(point_segment_distance(v, b.a, b.b), b.half_width * 1.4143f) << "seed " << seed;
       }
@@ -206,6 +219,8 @@ TEST(Scene, TrainScenesKeepTheSensorClearAndVary) {
   EXPECT_GT(lying, 20);
   EXPECT_GT(leaning, 20);
 }
+
+INSTANTIATE_TEST_SUITE_P(Presets, TrainScenes, ::testing::Values("train", "train-trees"));
 
 TEST(SceneSpec, BadYamlIsAnInputErrorNamingTheKey) {
   EXPECT_NO_THROW(parse_scene_spec(kMinimal, "ok.yaml"));
@@ -220,6 +235,10 @@ TEST(SceneSpec, BadYamlIsAnInputErrorNamingTheKey) {
   EXPECT_NE(error_of(std::string(kMinimal) + "terrain:\n  cell: 0\n").find("terrain.cell"), std::string::npos);
   EXPECT_NE(error_of(std::string(kMinimal) + "trees:\n  height: [10, 4]\n").find("'trees.height'"), std::string::npos);
   EXPECT_NE(error_of(std::string(kMinimal) + "placement: orbit\n").find("'placement'"), std::string::npos);
+  EXPECT_NE(error_of(std::string(kMinimal) + "fixed_sensor_height: [1, 5]\n").find("needs placement: fixed"),
+            std::string::npos);  // kMinimal has a structure: the sensor goes inside it
+  EXPECT_NE(error_of("random_bars:\n  count: 3\nfixed_sensor_height: [5, 1]\n").find("'fixed_sensor_height'"),
+            std::string::npos);
   EXPECT_NE(error_of("terrain:\n  extent: 50\n").find("exactly one of"), std::string::npos);
   EXPECT_NE(error_of(std::string(kMinimal) + "random_bars:\n  count: 3\n").find("exactly one of"), std::string::npos);
   EXPECT_NE(error_of("structure: [1, 2\n").find("not valid YAML"), std::string::npos);

@@ -55,7 +55,8 @@ bool sensor_position_allowed(const SceneSpec& spec, const Scene& scene, const Ei
 ///  * InsideStructure: position uniform in scene.structure_bounds, rejected until
 ///    sensor_position_allowed() holds (up to 100000 draws, then InputError naming the scene);
 ///    orientation uniform over all rotations (a climbing robot holds its sensor at any angle).
-///  * Fixed: position = spec.fixed_sensor_position in the scene frame, raised to
+///  * Fixed: position = scene.fixed_sensor (spec.fixed_sensor_position, its height drawn from
+///    spec.fixed_sensor_height if set) in the scene frame, raised to
 ///    spec.sensor_min_height above the terrain if the ground at (x, y) is higher than that allows;
 ///    orientation uniform over all rotations as for test scenes, so that training sees every
 ///    orientation testing will.

@@ -37,6 +37,9 @@ struct Scene {
   std::vector<BarSegment> bars;         ///< every structural element (also the random "bars" of train scenes)
   Eigen::AlignedBox3f structure_bounds; ///< axis-aligned bounds of all bars
   std::uint32_t label_count = 0;        ///< largest label used
+  /// SensorPlacement::Fixed: this scene's sensor position (fixed_sensor_position, with its height
+  /// drawn from fixed_sensor_height when that is set); the random bars keep clear of it.
+  Eigen::Vector3f fixed_sensor{0, 0, 1.5f};
 };
 
 /// A scene description parsed from YAML or a built-in preset. The scene builder owns and documents
@@ -46,6 +49,9 @@ struct SceneSpec {
   std::string name;                                 ///< preset name or file stem
   SensorPlacement placement = SensorPlacement::InsideStructure;
   Eigen::Vector3f fixed_sensor_position{0, 0, 1.5f};  ///< for SensorPlacement::Fixed (scene frame)
+  /// Fixed placement: if set, the sensor's z is drawn per scene uniformly from [min, max] (scene
+  /// frame) instead of fixed_sensor_position.z(), so that training sees bars from above as well.
+  std::optional<Eigen::Vector2f> fixed_sensor_height;
   bool redraw_per_scan = false;                     ///< train scenes: new random scene for every scan
   float sensor_clearance = 0.3f;                    ///< min distance from the sensor to any bar surface (m)
   float sensor_min_height = 0.5f;                   ///< min height of the sensor above the terrain (m)
