@@ -7,7 +7,8 @@
 # almost none find room: 0.2 % of a `train` scan's returns are trees within 12 m of the sensor,
 # against 1.8 % in ortho-test, where a sensor inside the lattice sees trees through its openings.
 # Those trees were PointNet++'s main false positives on ortho-test (docs/learning.md). Here 40-100
-# bars and 15-30 trees from 2 m give 2.6 % such returns and 27 % structure (20 scans, seed 11).
+# bars and 15-30 trees from 2 m gave 2.6 % such returns and 27 % structure (20 scans, seed 11,
+# sensor at 1.5 m); with the keys below, 21 % structure.
 # The sensor height: a test sensor is anywhere inside the lattice, often metres above its bottom
 # bars, which lie on the ground; `train` only ever looks from 1.5 m. PointNet++ fine-tuned on the
 # 1.5 m version of this scene missed 48 % of those bottom-bar returns in a crossed-test scan (sensor
@@ -26,6 +27,13 @@ random_bars:
   width: [0.1, 0.3]
   distance: [0.5, 10]
   max_elevation: 4.0
+  # Lying bars on the ground touch it, half of them face down, and the ground is flat within 5 m
+  # of the sensor: a test lattice's bottom chords lie face down on its flat pad, and they were
+  # most of PointNet++'s misses on crossed-test (77 % recall below 0.5 m within 5 m of the sensor,
+  # 99 % above; docs/learning.md). `train` keeps the defaults: false, 0 (a 5 cm gap, any spin,
+  # undulating ground).
+  ground_contact: true
+  flat_pad: 5
   profile: box
   labels: face
 terrain:

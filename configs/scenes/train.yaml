@@ -26,6 +26,10 @@ random_bars:
   distance: [0.5, 10]
   # Lying bars rest on the ground or, half of them, float up to this height above it (m).
   max_elevation: 3.0
+  # true: lying bars on the ground touch it (no 5 cm gap) and half lie face down (false: any spin).
+  ground_contact: false
+  # Half-side of a square of flat ground around the sensor, as under a structure (m; 0 = none).
+  flat_pad: 0
   # box only: the paper's parallelepipeds.
   profile: box
   # face | bar, as for a structure.

@@ -29,6 +29,8 @@ void validate_random_bars_params(const RandomBarsParams& p, const std::string& w
     throw InputError(what + ": random_bars.width max must be at most half the smallest length");
   if (!std::isfinite(p.max_elevation) || p.max_elevation < 0)
     throw InputError(what + ": random_bars.max_elevation must be >= 0");
+  if (!std::isfinite(p.flat_pad) || p.flat_pad < 0 || p.flat_pad > 1000)
+    throw InputError(what + ": random_bars.flat_pad must be in [0, 1000] m");
   if (p.profile != BarProfile::Box)
     throw InputError(what + ": random_bars.profile must be box (the paper's parallelepipeds)");
 }
@@ -54,6 +56,7 @@ std::vector<Bar> add_random_bars(TriangleMesh& mesh, const RandomBarsParams& p, 
       const double azimuth = rng.uniform(0, kTau);
       const Eigen::Vector3f horizontal(float(std::cos(azimuth)), float(std::sin(azimuth)), 0);
       Eigen::Vector3f a, b;
+      bool lying = false, resting = false;  // resting: a lying bar on the ground, not floating
       if (kind == 0) {
         a = {x, y, ground.height_at(x, y) - 0.05f};  // foot slightly sunk: no gap on a slope
         b = a + Eigen::Vector3f(0, 0, length);
@@ -64,15 +67,25 @@ std::vector<Bar> add_random_bars(TriangleMesh& mesh, const RandomBarsParams& p, 
         // Rest on the highest of the ground under both ends and the middle, or float above it.
         float zg = std::max({ground.height_at(a.x(), a.y()), ground.height_at(b.x(), b.y()),
                              ground.height_at(x, y)});
-        zg += 0.5f * width + 0.05f;  // roughness margin
+        zg += 0.5f * width + (p.ground_contact ? 0.0f : 0.05f);  // roughness margin
         if (rng.uniform() < 0.5) zg += float(rng.uniform(0, p.max_elevation));
+        else resting = true;
         a.z() = b.z() = zg;
+        lying = true;
       } else {
         const double tilt = rng.uniform(15.0, 75.0) * M_PI / 180.0;  // from the vertical
         a = {x, y, ground.height_at(x, y) - 0.05f};
         b = a + length * (float(std::cos(tilt)) * Eigen::Vector3f::UnitZ() + float(std::sin(tilt)) * horizontal);
       }
-      const float spin = float(rng.uniform(0, kTau));  // rotation of the section about the axis
+      float spin = float(rng.uniform(0, kTau));  // rotation of the section about the axis
+      if (p.ground_contact && lying) {
+        // Spin 0 puts a face down (the side vector below is horizontal for a horizontal bar); a
+        // spun square section reaches (|cos| + |sin|) half-widths below its axis, so a floating
+        // bar's elevation is counted from where it would touch, and it never dips into the ground.
+        if (resting && rng.uniform() < 0.5) spin = 0;
+        const float drop = 0.5f * width * (std::abs(std::cos(spin)) + std::abs(std::sin(spin)));
+        a.z() = b.z() = a.z() - 0.5f * width + drop;
+      }
       if (point_segment_distance(sensor, a, b) < keep) continue;
       Bar bar;
       bar.a = a;

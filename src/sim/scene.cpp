@@ -34,7 +34,12 @@ Scene build_scene(const SceneSpec& spec, std::uint64_t seed) {
     truss = generate_truss(*spec.structure);
     keep_clear.footprint = Eigen::AlignedBox2f(truss->bounds.min().head<2>(), truss->bounds.max().head<2>());
   }
-  scene.terrain = make_terrain(spec.terrain, terrain_rng, keep_clear.footprint);
+  Eigen::AlignedBox2f flat = keep_clear.footprint;
+  if (spec.random_bars && spec.random_bars->flat_pad > 0) {
+    const Eigen::Vector2f s = scene.fixed_sensor.head<2>(), r = Eigen::Vector2f::Constant(spec.random_bars->flat_pad);
+    flat = Eigen::AlignedBox2f(s - r, s + r);  // the terrain's pad only: trees may still stand on it
+  }
+  scene.terrain = make_terrain(spec.terrain, terrain_rng, flat);
   scene.mesh = heightfield_mesh(scene.terrain);
 
   if (truss) {

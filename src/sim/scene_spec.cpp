@@ -186,6 +186,8 @@ RandomBarsParams read_random_bars(Map& m) {
   m.read_range("width", p.width_min, p.width_max);
   m.read_range("distance", p.distance_min, p.distance_max);
   m.read("max_elevation", p.max_elevation);
+  m.read("ground_contact", p.ground_contact);
+  m.read("flat_pad", p.flat_pad);
   std::string s = "box";
   m.read("profile", s);
   try {
@@ -328,6 +330,8 @@ std::string scene_spec_json(const SceneSpec& spec) {
                         {"width", {p.width_min, p.width_max}},
                         {"distance", {p.distance_min, p.distance_max}},
                         {"max_elevation", p.max_elevation},
+                        {"ground_contact", p.ground_contact},
+                        {"flat_pad", p.flat_pad},
                         {"profile", to_string(p.profile)},
                         {"labels", to_string(p.labels)}};
   }

@@ -222,6 +222,45 @@ TEST_P(TrainScenes, KeepTheSensorClearAndVary) {
 
 INSTANTIATE_TEST_SUITE_P(Presets, TrainScenes, ::testing::Values("train", "train-trees"));
 
+TEST(Scene, GroundContactBarsTouchTheFlatPadAndHalfLieFaceDown) {
+  const SceneSpec spec = parse_scene_spec(
+      "random_bars:\n  count: [60, 60]\n  length: [1, 2]\n  width: [0.1, 0.3]\n  distance: [0.5, 4]\n"
+      "  max_elevation: 2\n  ground_contact: true\n  flat_pad: 6\ntrees:\n  count: [0, 0]\n",
+      "contact.yaml");
+  int resting = 0, face_down = 0, floating = 0;
+  for (std::uint64_t seed = 0; seed < 4; ++seed) {
+    const Scene s = build_scene(spec, seed);
+    for (float x = -6; x <= 6; x += 0.75f)
+      for (float y = -6; y <= 6; y += 0.75f) ASSERT_EQ(s.terrain.height_at(x, y), 0.0f) << x << " " << y;
+    // Lowest mesh vertex of each bar (labels 6 k + 1 ... 6 k + 6 belong to bar k).
+    std::vector<float> lowest(s.bars.size(), 1e9f);
+    for (std::size_t t = 0; t < s.mesh.triangles.size(); ++t) {
+      const std::uint32_t l = s.mesh.labels[t];
+      if (l == 0) continue;
+      for (int k = 0; k < 3; ++k)
+        lowest[(l - 1) / 6] = std::min(lowest[(l - 1) / 6], s.mesh.vertices[s.mesh.triangles[t][k]].z());
+    }
+    for (std::size_t k = 0; k < s.bars.size(); ++k) {
+      const BarSegment& b = s.bars[k];
+      if (std::abs(b.a.z() - b.b.z()) > 1e-5f) continue;  // standing or leaning
+      EXPECT_GT(lowest[k], -1e-4f) << "bar " << k << " seed " << seed;  // none dips into the ground
+      if (lowest[k] > 1e-4f) {
+        ++floating;
+        continue;
+      }
+      ++resting;
+      face_down += std::abs(b.a.z() - b.half_width) < 1e-4f;
+    }
+  }
+  EXPECT_GT(resting, 20);
+  EXPECT_GT(floating, 20);
+  EXPECT_GT(face_down, resting / 4);
+  EXPECT_LT(face_down, resting);  // the others rest on an edge or a spun face
+  // Off (the train preset): a 5 cm gap under every resting bar.
+  EXPECT_FALSE(load_scene_spec("train").random_bars->ground_contact);
+  EXPECT_NE(error_of("random_bars:\n  count: 3\n  flat_pad: -1\n").find("flat_pad"), std::string::npos);
+}
+
 TEST(SceneSpec, BadYamlIsAnInputErrorNamingTheKey) {
   EXPECT_NO_THROW(parse_scene_spec(kMinimal, "ok.yaml"));
   EXPECT_NE(error_of(std::string(kMinimal) + "  colour: red\n").find("'structure.colour' is unknown"), std::string::npos);

@@ -23,6 +23,15 @@ struct RandomBarsParams {
   /// Lying bars rest on the ground or float up to this height above it (m), like the top chords
   /// of a structure seen from below.
   float max_elevation = 3.0f;
+  /// Lying bars that rest on the ground touch it: the lowest edge of their section sits on the
+  /// highest of the ground under both ends and the middle (no roughness margin), and half of them
+  /// lie face down, as the bottom chords of a structure on its pad do. Off: a 5 cm gap and any
+  /// spin about the axis (the `train` scene's bars).
+  bool ground_contact = false;
+  /// Half-side of a square of flat ground (height 0) centred on the sensor (m), blending into the
+  /// undulation as the pad under a structure does; 0 = none. A sensor inside a lattice sees the
+  /// flat pad, not undulating ground.
+  float flat_pad = 0.0f;
   BarProfile profile = BarProfile::Box;
   LabelMode labels = LabelMode::Face;
 };
