@@ -6,9 +6,9 @@
 # Why: trees are placed only where they touch no bar, so among `train`'s 60-120 bars within 10 m
 # almost none find room: 0.2 % of a `train` scan's returns are trees within 12 m of the sensor,
 # against 1.8 % in ortho-test, where a sensor inside the lattice sees trees through its openings.
-# Those trees were PointNet++'s main false positives on ortho-test (docs/learning.md). Here 40-100
-# bars and 15-30 trees from 2 m gave 2.6 % such returns and 27 % structure (20 scans, seed 11,
-# sensor at 1.5 m); with the keys below, 21 % structure.
+# Those trees were PointNet++'s main false positives on ortho-test (docs/learning.md). 40-100
+# bars within 10 m and 15-30 trees from 2 m gave 2.6 % such returns and 27 % structure (20 scans,
+# seed 11, sensor at 1.5 m); with the keys below, 21 % structure, 16 % of it beyond 10 m.
 # The sensor height: a test sensor is anywhere inside the lattice, often metres above its bottom
 # bars, which lie on the ground; `train` only ever looks from 1.5 m. PointNet++ fine-tuned on the
 # 1.5 m version of this scene missed 48 % of those bottom-bar returns in a crossed-test scan (sensor
@@ -22,10 +22,13 @@ sensor_min_height: 0.5
 fixed_sensor_position: [0, 0, 1.5]
 fixed_sensor_height: [1, 6]
 random_bars:
-  count: [40, 100]
+  # Out to 14 m (train: 10 m), more bars to keep the near ones as dense: a test lattice reaches
+  # beyond 10 m from a sensor inside it, and PointNet++ trained on bars within 10 m found 41-47 %
+  # of the structure returns beyond 10 m in crossed-test, against 99 % at 0.5-10 m.
+  count: [60, 160]
   length: [1, 6]
   width: [0.1, 0.3]
-  distance: [0.5, 10]
+  distance: [0.5, 14]
   max_elevation: 4.0
   # Lying bars on the ground touch it, half of them face down, and the ground is flat within 5 m
   # of the sensor: a test lattice's bottom chords lie face down on its flat pad, and they were
