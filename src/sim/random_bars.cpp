@@ -56,7 +56,7 @@ std::vector<Bar> add_random_bars(TriangleMesh& mesh, const RandomBarsParams& p, 
       const double azimuth = rng.uniform(0, kTau);
       const Eigen::Vector3f horizontal(float(std::cos(azimuth)), float(std::sin(azimuth)), 0);
       Eigen::Vector3f a, b;
-      bool lying = false, resting = false;  // resting: a lying bar on the ground, not floating
+      bool resting = false;  // a lying bar on the ground, not floating
       if (kind == 0) {
         a = {x, y, ground.height_at(x, y) - 0.05f};  // foot slightly sunk: no gap on a slope
         b = a + Eigen::Vector3f(0, 0, length);
@@ -71,14 +71,13 @@ std::vector<Bar> add_random_bars(TriangleMesh& mesh, const RandomBarsParams& p, 
         if (rng.uniform() < 0.5) zg += float(rng.uniform(0, p.max_elevation));
         else resting = true;
         a.z() = b.z() = zg;
-        lying = true;
       } else {
         const double tilt = rng.uniform(15.0, 75.0) * M_PI / 180.0;  // from the vertical
         a = {x, y, ground.height_at(x, y) - 0.05f};
         b = a + length * (float(std::cos(tilt)) * Eigen::Vector3f::UnitZ() + float(std::sin(tilt)) * horizontal);
       }
       float spin = float(rng.uniform(0, kTau));  // rotation of the section about the axis
-      if (p.ground_contact && lying) {
+      if (p.ground_contact && kind == 1) {  // lying
         // Spin 0 puts a face down (the side vector below is horizontal for a horizontal bar); a
         // spun square section reaches (|cos| + |sin|) half-widths below its axis, so a floating
         // bar's elevation is counted from where it would touch, and it never dips into the ground.

@@ -256,7 +256,7 @@ TEST(Scene, GroundContactBarsTouchTheFlatPadAndHalfLieFaceDown) {
   EXPECT_GT(floating, 20);
   EXPECT_GT(face_down, resting / 4);
   EXPECT_LT(face_down, resting);  // the others rest on an edge or a spun face
-  // Off (the train preset): a 5 cm gap under every resting bar.
+  // The train preset keeps the old placement (a 5 cm gap, any spin).
   EXPECT_FALSE(load_scene_spec("train").random_bars->ground_contact);
   EXPECT_NE(error_of("random_bars:\n  count: 3\n  flat_pad: -1\n").find("flat_pad"), std::string::npos);
 }
