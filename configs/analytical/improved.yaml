@@ -4,34 +4,35 @@ mode: improved
 coarse: true  # run the coarse step (voxel grid + RANSAC support plane)
 fine: true  # run the fine step (region growing + region test)
 density: true  # run the density filter on the structure points
-voxel_leaf: 0.1  # voxel side of the RANSAC input (m); paper 0.1
-ransac_threshold: 0.5  # plane inlier distance = ground slab half-thickness (m); paper 0.5
+row_step: 2  # organized input: segment every row_step-th row, the rest from their nearest segmented pixel (1 = all)
+voxel_leaf: 0.15  # voxel side of the RANSAC input (m); paper 0.1
+ransac_threshold: 0.49  # plane inlier distance = ground slab half-thickness (m); paper 0.5
 ransac_iterations: 200  # RANSAC hypotheses (fixed count)
 ransac_seed: 42  # RANSAC sampler seed
 ransac_score_sample: 2000  # score hypotheses on at most this many voxels (0 = all)
 ransac_refine: true  # least-squares refit on the inliers
 plane_to_densest_layer: true  # improved: move the plane onto the densest layer of the slab
-normals_k: 10  # neighbours (point included) for normals and region growing
+normals_k: 8  # neighbours (point included) for normals and region growing
 normals_window: 2  # organized input: half-size of the neighbour window (pixels)
-normals_max_distance: 0.5  # organized input: farthest window neighbour (m)
-normals_window_candidates: 14  # organized input: search only this many angularly nearest window pixels (0 = whole window)
-rg_smoothness_deg: 8.0  # max angle between neighbouring normals in a region (deg)
-rg_curvature_threshold: 0.05  # curvature above which a point does not propagate
-rg_min_cluster_size: 8  # smaller regions are dropped (points)
+normals_max_distance: 0.85  # organized input: farthest window neighbour (m)
+normals_window_candidates: 0  # organized input: search only this many angularly nearest window pixels (0 = whole window)
+rg_smoothness_deg: 15.6  # max angle between neighbouring normals in a region (deg)
+rg_curvature_threshold: 0.055  # curvature above which a point does not propagate
+rg_min_cluster_size: 6  # smaller regions are dropped (points)
 rg_max_cluster_size: 1000000  # larger regions are dropped (points)
 cluster_check: hybrid  # region test: ratio | magnitude | hybrid
 ratio_threshold: 0.3  # accept a region if lambda1/lambda2 <= this; paper 0.3
 magnitude_threshold: 0.5  # accept a region if its main-axis extent < this (m); paper 0.5
-density_radius: 0.25  # density filter radius (m); paper 0.25
-density_min_neighbours: 8  # other structure points needed in the radius; paper 10
-density_reference_range: 5.0  # range-aware density: required count falls as (ref/range)^2 beyond this range (m); 0 = fixed
+density_radius: 0.31  # density filter radius (m); paper 0.25
+density_min_neighbours: 1  # other structure points needed in the radius; paper 10
+density_reference_range: 0.0  # range-aware density: required count falls as (ref/range)^2 beyond this range (m); 0 = fixed
 density_min_floor: 2  # lowest required count far away (range-aware only)
 shape_classifier: true  # improved: classify regions by shape instead of the coarse slab
-bar_max_width: 0.45  # improved: widest bar face (m)
-support_min_width: 1.0  # improved: narrowest support surface (m)
-support_min_fill: 0.5  # improved: min filled fraction of a support surface's rectangle (0 = off)
-planarity_max: 0.02  # improved: max out-of-plane spread of a bar face (m)
-vote_rounds: 4  # improved: label propagation rounds for points outside any region
+bar_max_width: 0.455  # improved: widest bar face (m)
+support_min_width: 0.45  # improved: narrowest support surface (m)
+support_min_fill: 0.95  # improved: min filled fraction of a support surface's rectangle (0 = off)
+planarity_max: 0.061  # improved: max out-of-plane spread of a bar face (m)
+vote_rounds: 3  # improved: label propagation rounds for points outside any region
 linear_max: 0.05  # improved: neighbourhoods with lambda1/lambda2 below this give no normal
 component_filter: true  # improved: drop connected groups dominated by non-bar regions (trees)
-coplanar_tolerance: 0.05  # improved: regions parallel to and within this distance of the support plane are support (m)
+coplanar_tolerance: 0.095  # improved: regions parallel to and within this distance of the support plane are support (m)

@@ -4,6 +4,7 @@ mode: wocoarse_hybrid
 coarse: false  # run the coarse step (voxel grid + RANSAC support plane)
 fine: true  # run the fine step (region growing + region test)
 density: true  # run the density filter on the structure points
+row_step: 1  # organized input: segment every row_step-th row, the rest from their nearest segmented pixel (1 = all)
 voxel_leaf: 0.1  # voxel side of the RANSAC input (m); paper 0.1
 ransac_threshold: 0.5  # plane inlier distance = ground slab half-thickness (m); paper 0.5
 ransac_iterations: 1000  # RANSAC hypotheses (fixed count)

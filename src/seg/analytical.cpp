@@ -134,12 +134,9 @@ void reject_clutter_components(AnalyticalResult& res, const NeighbourLists& list
   }
 }
 
-}  // namespace
-
-AnalyticalSegmenter::AnalyticalSegmenter(AnalyticalConfig config) : config_(std::move(config)) { validate(config_); }
-
-AnalyticalResult AnalyticalSegmenter::segment(std::span<const Eigen::Vector3f> points, int width, int height) const {
-  const AnalyticalConfig& c = config_;
+/// The whole pipeline on every point (row_step aside).
+AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points, int width,
+                                  int height) {
   const auto t_start = Clock::now();
   auto t = t_start;
   AnalyticalResult res;
@@ -307,6 +304,85 @@ AnalyticalResult AnalyticalSegmenter::segment(std::span<const Eigen::Vector3f> p
     if (!valid[i]) res.pred[i] = 0;
   res.timings.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_start).count();
   return res;
+}
+
+/// row_step > 1: the pipeline on rows 0, step, 2 step, ... of the range image, then every other
+/// pixel takes the decision (and region) of the nearest segmented pixel among the rows above and
+/// below it in its column and the two beside it, if that one lies within normals_max_distance: a
+/// neighbour the fine step could have used. With none that near (far ground, whose rings spread
+/// apart; an edge with background behind) it keeps the coarse decision, as points in no region
+/// do. Coarse ground is decided for every point by the plane itself. Cluster reports describe the
+/// segmented rows.
+AnalyticalResult segment_every_nth_row(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points, int width,
+                                       int height) {
+  const auto t_start = Clock::now();
+  const int step = c.row_step;
+  const int sub_height = (height + step - 1) / step;
+  const std::size_t w = std::size_t(width);
+  std::vector<Eigen::Vector3f> sub(std::size_t(sub_height) * w);
+  for (int r = 0; r < sub_height; ++r)
+    std::copy_n(points.begin() + std::ptrdiff_t(std::size_t(r) * step * w), w, sub.begin() + std::ptrdiff_t(std::size_t(r) * w));
+  const double copy_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_start).count();
+  AnalyticalResult part = segment_all_rows(c, sub, width, sub_height);
+
+  const auto t_rows = Clock::now();
+  AnalyticalResult res;
+  const std::size_t n = points.size();
+  res.pred.assign(n, 0);
+  res.coarse_ground.assign(n, 0);
+  res.region.assign(n, -1);
+  res.plane = part.plane;
+  res.plane_found = part.plane_found;
+  res.clusters = std::move(part.clusters);
+  res.timings = part.timings;
+  const float max_d2 = c.normals_max_distance * c.normals_max_distance;
+  for (int r = 0; r < height; ++r) {
+    const int above = r / step, below = above + 1;  // segmented rows (in `sub`) around row r
+    for (int col = 0; col < width; ++col) {
+      const std::size_t i = std::size_t(r) * w + std::size_t(col);
+      const Eigen::Vector3f& p = points[i];
+      if (!p.allFinite()) continue;
+      if (c.coarse && res.plane_found && std::abs(plane_distance(res.plane, p)) <= c.ransac_threshold)
+        res.coarse_ground[i] = 1;
+      if (r % step == 0) {
+        const std::size_t s = std::size_t(above) * w + std::size_t(col);
+        res.pred[i] = part.pred[s];
+        res.region[i] = part.region[s];
+        continue;
+      }
+      std::size_t best = 0;
+      float best_d2 = max_d2;
+      bool found = false;
+      for (int sr : {above, below}) {
+        if (sr >= sub_height) continue;
+        for (int dc : {0, -1, 1}) {
+          const int cc = (col + dc + width) % width;
+          const std::size_t s = std::size_t(sr) * w + std::size_t(cc);
+          const float d2 = (sub[s] - p).squaredNorm();  // NaN for no return: fails the test
+          if (d2 <= best_d2 && (!found || d2 < best_d2)) best = s, best_d2 = d2, found = true;
+        }
+      }
+      if (!found) {
+        res.pred[i] = c.coarse && res.plane_found && !res.coarse_ground[i];
+        continue;
+      }
+      res.pred[i] = part.pred[best];
+      res.region[i] = part.region[best];
+    }
+  }
+  res.timings.rows_ms = copy_ms + std::chrono::duration<double, std::milli>(Clock::now() - t_rows).count();
+  res.timings.total_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_start).count();
+  return res;
+}
+
+}  // namespace
+
+AnalyticalSegmenter::AnalyticalSegmenter(AnalyticalConfig config) : config_(std::move(config)) { validate(config_); }
+
+AnalyticalResult AnalyticalSegmenter::segment(std::span<const Eigen::Vector3f> points, int width, int height) const {
+  if (config_.row_step > 1 && is_organized_layout(points.size(), width, height) && height >= 2 * config_.row_step)
+    return segment_every_nth_row(config_, points, width, height);
+  return segment_all_rows(config_, points, width, height);
 }
 
 }  // namespace trussseg

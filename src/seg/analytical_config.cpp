@@ -29,6 +29,7 @@ const std::vector<Field>& fields() {
       {"coarse", &C::coarse, "run the coarse step (voxel grid + RANSAC support plane)"},
       {"fine", &C::fine, "run the fine step (region growing + region test)"},
       {"density", &C::density, "run the density filter on the structure points"},
+      {"row_step", &C::row_step, "organized input: segment every row_step-th row, the rest from their nearest segmented pixel (1 = all)"},
       {"voxel_leaf", &C::voxel_leaf, "voxel side of the RANSAC input (m); paper 0.1"},
       {"ransac_threshold", &C::ransac_threshold, "plane inlier distance = ground slab half-thickness (m); paper 0.5"},
       {"ransac_iterations", &C::ransac_iterations, "RANSAC hypotheses (fixed count)"},
@@ -104,20 +105,36 @@ AnalyticalConfig analytical_config_for_mode(std::string_view mode) {
     c.plane_to_densest_layer = true;
     c.ransac_iterations = 200;
     c.ransac_score_sample = 2000;
-    // Region sizes and smoothness tuned on simulated ortho/crossed/tower/thin/tube scans: smaller
-    // regions and a looser angle let short bar stubs at nodes form regions of their own.
-    c.rg_smoothness_deg = 8.0f;
-    c.rg_min_cluster_size = 8;
-    c.vote_rounds = 4;
-    // 5x5 pixels, of which the 14 angularly nearest (rows +-2 by columns +-1 on an OS1-128): more
-    // accurate here than the whole 5x5 or 7x7 window, and fewer distance tests.
+    // Every second row of the range image (see row_step): an OS1-128's image becomes a square
+    // grid of 0.7 deg, and every stage does half the work. The values below were searched for it
+    // (`trussseg tune`, docs in README "Analytical segmentation") on 40 ortho-test + 40
+    // crossed-test scans of their own seed (77), never on the test sets, and rounded.
+    c.row_step = 2;
+    c.voxel_leaf = 0.15f;
+    c.ransac_threshold = 0.49f;
+    // The whole 5 x 5 window of the square grid, 8 nearest of them: a bar face seen a few pixels
+    // wide still gets a neighbourhood of its own.
+    c.normals_k = 8;
     c.normals_window = 2;
-    c.normals_window_candidates = 14;
-    // Density: 8 others within 0.25 m up to 5 m, then falling with range^2. 8 < normals_k, so
-    // the normals' neighbour lists settle most points without an exact count.
-    c.density_min_neighbours = 8;
-    c.density_reference_range = 5.0f;
-    c.support_min_fill = 0.5f;  // between a lattice face (~0.25) and a shadowed ground (> 0.7)
+    c.normals_window_candidates = 0;
+    c.normals_max_distance = 0.85f;
+    // Small regions and a loose angle let short bar stubs at nodes form regions of their own.
+    c.rg_smoothness_deg = 15.6f;
+    c.rg_curvature_threshold = 0.055f;
+    c.rg_min_cluster_size = 6;
+    c.bar_max_width = 0.455f;
+    c.support_min_width = 0.45f;
+    // Broad planar regions off the support plane that fill less than 95 % of their rectangle are
+    // lattice faces (one fills about a quarter), not walls or plates.
+    c.support_min_fill = 0.95f;
+    c.planarity_max = 0.061f;
+    c.coplanar_tolerance = 0.095f;
+    c.linear_max = 0.05f;
+    c.vote_rounds = 3;
+    // The regions and the clutter components already decide what is structure; the density
+    // filter is left to drop isolated returns (no other structure point within 0.31 m).
+    c.density_radius = 0.31f;
+    c.density_min_neighbours = 1;
   } else {
     std::string names;
     for (const auto& n : analytical_mode_names()) names += (names.empty() ? "" : ", ") + n;
@@ -216,6 +233,7 @@ void validate(const AnalyticalConfig& c) {
   bool known = false;
   for (const auto& n : analytical_mode_names()) known = known || n == c.mode;
   if (!known) fail("mode", "unknown analytical mode '" + c.mode + "'");
+  if (c.row_step < 1 || c.row_step > 8) fail("row_step", "must be in [1, 8]");
   positive(c.voxel_leaf, "voxel_leaf");
   positive(c.ransac_threshold, "ransac_threshold");
   if (c.ransac_iterations < 1 || c.ransac_iterations > 10000000) fail("ransac_iterations", "must be in [1, 1e7]");

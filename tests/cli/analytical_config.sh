@@ -29,4 +29,5 @@ expect_error 'mode: fancy\n' fancy
 expect_error 'density_radius: -0.25\n' density_radius
 expect_error 'normals_k: ten\n' normals_k
 expect_error 'cluster_check: both\n' cluster_check
+expect_error 'row_step: 0\n' row_step
 echo "ok"

@@ -147,6 +147,57 @@ TEST(Analytical, OrganizedAndTreePathsAgree) {
   }
 }
 
+TEST(Analytical, RowStepSegmentsEveryNthRowAndGivesTheRestANeighboursDecision) {
+  tt::Scene s = bars_on_ground();
+  s.spheres.push_back({Eigen::Vector3f(-5, 3, 0), 1.2f});
+  const tt::Scan scan = tt::cast(s, 512, 128, 45.0f, 0.008f, 3);
+  AnalyticalConfig every = analytical_config_for_mode("improved");
+  every.row_step = 1;
+  AnalyticalConfig second = every;
+  second.row_step = 2;
+  const auto r = AnalyticalSegmenter(second).segment(scan.points, scan.width, scan.height);
+  // The even rows are exactly the segmentation of the image made of the even rows.
+  const std::size_t w = std::size_t(scan.width);
+  std::vector<Eigen::Vector3f> even;
+  for (int row = 0; row < scan.height; row += 2)
+    even.insert(even.end(), scan.points.begin() + std::ptrdiff_t(row * w), scan.points.begin() + std::ptrdiff_t((row + 1) * w));
+  const auto e = AnalyticalSegmenter(every).segment(even, scan.width, scan.height / 2);
+  std::size_t odd_checked = 0, odd_alone = 0;
+  for (int row = 0; row < scan.height; ++row)
+    for (std::size_t col = 0; col < w; ++col) {
+      const std::size_t i = std::size_t(row) * w + col;
+      if (!scan.points[i].allFinite()) {
+        EXPECT_EQ(r.pred[i], 0);
+        continue;
+      }
+      if (row % 2 == 0) {
+        ASSERT_EQ(r.pred[i], e.pred[std::size_t(row / 2) * w + col]) << row << ' ' << col;
+        continue;
+      }
+      // An odd row's decision is that of its nearest even-row pixel (rows above and below, this
+      // column and the two beside it) within normals_max_distance, or the coarse one if none is.
+      float best = second.normals_max_distance * second.normals_max_distance;
+      int want = -1;
+      for (int er : {row - 1, row + 1}) {
+        if (er >= scan.height) continue;
+        for (int dc : {0, -1, 1}) {
+          const std::size_t cc = std::size_t((std::ptrdiff_t(col) + std::ptrdiff_t(w) + dc) % std::ptrdiff_t(w));
+          const std::size_t j = std::size_t(er) * w + cc;
+          const float d2 = (scan.points[j] - scan.points[i]).squaredNorm();
+          if (d2 <= best && (want < 0 || d2 < best)) best = d2, want = e.pred[std::size_t(er / 2) * w + cc];
+        }
+      }
+      EXPECT_EQ(int(r.pred[i]), want >= 0 ? want : int(!r.coarse_ground[i])) << row << ' ' << col;
+      ++odd_checked;
+      odd_alone += want < 0;
+    }
+  EXPECT_GT(odd_checked, 10000u);
+  EXPECT_GT(odd_alone, 0u) << "far ground has no segmented pixel near enough";
+  EXPECT_GT(iou(r.pred, scan.truth), 0.9);
+  // Unorganized input has no rows: row_step changes nothing there.
+  EXPECT_EQ(AnalyticalSegmenter(second).segment(scan.points).pred, AnalyticalSegmenter(every).segment(scan.points).pred);
+}
+
 TEST(Analytical, EveryModeSurvivesDegenerateClouds) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::vector<std::vector<Eigen::Vector3f>> clouds = {

@@ -65,6 +65,7 @@ TEST(AnalyticalConfig, InvalidConfigsNameFileAndKey) {
   EXPECT_NE(error_of("[1, 2]\n").find("cfg.yaml"), std::string::npos);
   EXPECT_NE(error_of("a: [\n").find("cfg.yaml"), std::string::npos);
   EXPECT_NE(error_of("ransac_threshold: .nan\n").find("ransac_threshold"), std::string::npos);
+  EXPECT_NE(error_of("row_step: 0\n").find("row_step"), std::string::npos);
   AnalyticalConfig bad;
   bad.normals_max_distance = -1;
   EXPECT_THROW(validate(bad), InputError);
@@ -79,4 +80,9 @@ TEST(AnalyticalConfig, CommittedPresetFilesMatchThePresets) {
     EXPECT_EQ(load_analytical_config(file), analytical_config_for_mode(m)) << m;
   }
   EXPECT_EQ(load_analytical_config(dir / "default.yaml"), analytical_config_for_mode("improved"));
+  // The every-row variant of improved: a config file over the preset, loadable as it is.
+  const AnalyticalConfig every_row = load_analytical_config(dir / "improved-every-row.yaml");
+  EXPECT_EQ(every_row.mode, "improved");
+  EXPECT_EQ(every_row.row_step, 1);
+  EXPECT_EQ(analytical_config_for_mode("improved").row_step, 2);
 }

@@ -30,12 +30,14 @@
 namespace trussseg {
 
 struct StageTimings {
+  /// rows_ms: row_step > 1 only, taking the segmented rows out and labelling the rows between.
   double voxel_ms = 0, ransac_ms = 0, coarse_ms = 0, normals_ms = 0, region_growing_ms = 0, clusters_ms = 0,
-         density_ms = 0, total_ms = 0;
+         density_ms = 0, rows_ms = 0, total_ms = 0;
   /// (name, ms) in pipeline order, for printing.
   std::vector<std::pair<std::string, double>> stages() const {
     return {{"voxel", voxel_ms},   {"ransac", ransac_ms},   {"coarse", coarse_ms},   {"normals", normals_ms},
             {"region_growing", region_growing_ms}, {"clusters", clusters_ms}, {"density", density_ms},
+            {"rows", rows_ms},
             {"total", total_ms}};
   }
 };

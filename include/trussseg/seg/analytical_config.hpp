@@ -22,6 +22,12 @@ struct AnalyticalConfig {
   bool fine = true;     ///< region growing over the coarse ground (or the whole cloud without coarse)
   bool density = true;  ///< radius outlier removal of the structure points
 
+  /// Organized input: segment every row_step-th row of the range image only, then give each row
+  /// between the decision of its nearest segmented pixel (analytical.cpp). An OS1-128's rows are
+  /// twice as close as its columns (0.35 deg against 0.7 deg); every second row leaves a square
+  /// grid and halves every stage's work. 1 = every row (the paper).
+  int row_step = 1;
+
   // ---- coarse step
   float voxel_leaf = 0.1f;         ///< voxel side for the RANSAC input (m). Paper: 0.1
   float ransac_threshold = 0.5f;   ///< inlier distance to the plane and ground slab half-thickness (m). Paper: 0.5
