@@ -1,5 +1,7 @@
 #include "trussseg/learn/pointnet.hpp"
 
+#include <tuple>
+
 #include "trussseg/core/error.hpp"
 
 namespace trussseg::learn {
@@ -25,21 +27,35 @@ PointNetSeg::PointNetSeg(const ModelSpec& spec) {
 
 torch::Tensor PointNetSeg::forward(const PointBatch& batch) {
   const auto& qoff = batch.qoffset();
-  const torch::Tensor encoder_local = local_->forward(batch.feat, batch.offset);
+  const bool separate = batch.has_query();
+  // With separate query points, every normalization takes the statistics of the encoder rows
+  // (SharedMlp::forward_pair): in training the points scored are the encoder sample itself, so
+  // this is what the weights expect, whether the queries are the whole scan or a block's core.
+  torch::Tensor encoder_local, local;
+  if (separate)
+    std::tie(encoder_local, local) = local_->forward_pair(batch.feat, batch.offset, batch.query_feat, qoff);
+  else
+    encoder_local = local = local_->forward(batch.feat, batch.offset);
   const torch::Tensor g = global_->forward(encoder_local, batch.offset);
-  const torch::Tensor local = batch.has_query() ? local_->forward(batch.query_feat, qoff) : encoder_local;
-  std::vector<torch::Tensor> per_scan;
+  std::vector<torch::Tensor> per_scan, per_scan_encoder;
   per_scan.reserve(qoff.size());
   const torch::Tensor local_part = first_local_->forward(local);
+  const torch::Tensor encoder_part = separate ? first_local_->forward(encoder_local) : local_part;
   for (std::size_t b = 0; b < batch.offset.size(); ++b) {
     const std::int64_t e0 = begin_of(batch.offset, b), e1 = batch.offset[b];
     const std::int64_t q0 = begin_of(qoff, b), q1 = qoff[b];
-    const torch::Tensor global = std::get<0>(g.slice(0, e0, e1).max(0, /*keepdim=*/true));  // (1, G)
-    per_scan.push_back(local_part.slice(0, q0, q1) + first_global_->forward(global));
+    const torch::Tensor global = first_global_->forward(std::get<0>(g.slice(0, e0, e1).max(0, /*keepdim=*/true)));
+    per_scan.push_back(local_part.slice(0, q0, q1) + global);
+    if (separate) per_scan_encoder.push_back(encoder_part.slice(0, e0, e1) + global);
   }
   const torch::Tensor first = torch::cat(per_scan, 0);
-  torch::Tensor h = torch::relu(first_bn_ ? first_bn_->forward(first) : first_sn_->forward(first, qoff));
-  return out_->forward(head_->forward(h, qoff)).squeeze(1);
+  if (!separate || first_bn_) {
+    const torch::Tensor h = torch::relu(first_bn_ ? first_bn_->forward(first) : first_sn_->forward(first, qoff));
+    return out_->forward(head_->forward(h, qoff)).squeeze(1);
+  }
+  auto [fe, fq] = first_sn_->forward_pair(torch::cat(per_scan_encoder, 0), batch.offset, first, qoff);
+  auto [he, hq] = head_->forward_pair(torch::relu(fe), batch.offset, torch::relu(fq), qoff);
+  return out_->forward(hq).squeeze(1);
 }
 
 }  // namespace trussseg::learn

@@ -192,6 +192,32 @@ TEST(PointNet, ScanNormScoresAScanTheSameAloneInABatchAndInTraining) {
   EXPECT_FALSE(torch::allclose(logits(*bn, spec, false, true), logits(*bn, spec, true, true), 1e-4, 1e-5));
 }
 
+TEST(PointNet, QueryPointsTakeTheEncoderSamplesStatistics) {
+  // Scored as separate queries, any subset of the encoder sample gets the scores the training pass
+  // (encoder = queries) gives it: the normalizations use the encoder rows' statistics.
+  const ScanData a = bar_scan(52), other = bar_scan(53);
+  const ModelSpec spec = small_pointnet(parse_feature_set("VC"));
+  torch::manual_seed(4);
+  auto net = make_model(spec);
+  net->eval();
+  torch::NoGradGuard no_grad;
+  std::mt19937_64 rng(5);
+  const auto enc_a = sample_points(a, 200, rng), enc_o = sample_points(other, 150, rng);
+  BatchBuilder whole(spec.features, net->centred_input());
+  whole.add(a, enc_a, {}, {}, rng);
+  whole.add(other, enc_o, {}, {}, rng);
+  const torch::Tensor all = net->forward(whole.batch());
+  // The queries: every third encoder point of each scan (their truth-side statistics differ).
+  std::vector<std::int64_t> qa, qo, rows;
+  for (std::size_t r = 0; r < enc_a.size(); r += 3) qa.push_back(enc_a[r]), rows.push_back(std::int64_t(r));
+  for (std::size_t r = 1; r < enc_o.size(); r += 3) qo.push_back(enc_o[r]), rows.push_back(std::int64_t(200 + r));
+  BatchBuilder part(spec.features, net->centred_input());
+  part.add(a, enc_a, qa, {}, rng);
+  part.add(other, enc_o, qo, {}, rng);
+  const torch::Tensor sub = net->forward(part.batch());
+  EXPECT_TRUE(torch::allclose(sub, all.index({torch::tensor(rows)}), 1e-4, 1e-5));
+}
+
 TEST(ModelSpec, NormIsRecordedAndOlderPointNetDescriptionsMeanBatchNorm) {
   const ModelSpec spec = small_pointnet(parse_feature_set("VC"));
   nlohmann::json j = to_json(spec);

@@ -7,6 +7,7 @@
 #include <torch/nn/pimpl.h>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace trussseg::learn {
@@ -22,6 +23,12 @@ class ScanNormImpl : public torch::nn::Module {
   explicit ScanNormImpl(int channels);
   /// x: (rows, channels); scan b owns rows [offset[b-1], offset[b]).
   torch::Tensor forward(const torch::Tensor& x, const std::vector<std::int64_t>& offset);
+  /// Both normalized with the statistics of `reference` (per scan): a scan's query points take the
+  /// statistics of its encoder sample, which in training are the statistics of the points scored,
+  /// whatever subset of the scan the queries are. Returns (reference, x) normalized.
+  std::pair<torch::Tensor, torch::Tensor> forward_pair(const torch::Tensor& reference,
+                                                       const std::vector<std::int64_t>& ref_offset,
+                                                       const torch::Tensor& x, const std::vector<std::int64_t>& offset);
 
  private:
   torch::Tensor weight_, bias_;
@@ -37,6 +44,10 @@ class SharedMlp : public torch::nn::Module {
   SharedMlp(int in_channels, const std::vector<int>& widths, Norm norm = Norm::batch);
   /// `offset` (the scans' row ends) is needed by Norm::scan only.
   torch::Tensor forward(torch::Tensor x, const std::vector<std::int64_t>& offset = {});
+  /// The encoder rows and the query rows of a batch through the same layers, each normalization
+  /// taking the encoder rows' statistics (ScanNorm::forward_pair; BatchNorm uses its own).
+  std::pair<torch::Tensor, torch::Tensor> forward_pair(torch::Tensor encoder, const std::vector<std::int64_t>& enc_offset,
+                                                       torch::Tensor query, const std::vector<std::int64_t>& query_offset);
   int out_channels() const { return out_; }
 
  private:
