@@ -21,6 +21,10 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--batch", args->opt.batch, "scans per optimiser step")->capture_default_str();
   cmd->add_option("--points", args->opt.points, "points per scan fed to the network")->capture_default_str();
+  cmd->add_option("--block", args->block,
+                  "side in metres of the square columns fed to the network instead of whole scans (0 = whole "
+                  "scans; --points then counts per block)")
+      ->capture_default_str();
   cmd->add_option("--lr", args->opt.lr, "Adam's initial learning rate")->capture_default_str();
   cmd->add_option("--early-stop", args->opt.early_stop, "epochs without validation improvement before stopping")
       ->capture_default_str();
@@ -36,10 +40,11 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--seed", args->opt.seed, "seed of weights, split, sampling and augmentation")->capture_default_str();
   cmd->add_flag("--resume", args->opt.resume, "continue an interrupted training in --out");
   cmd->add_option("--init", args->init, "fine-tune: start from the weights of this trained model directory "
-                                        "(same --model and --features; its architecture and normals are kept, and its sample size unless "
-                                        "--points is given)");
+                                        "(same --model and --features; its architecture and normals are kept, and its sample size and block unless "
+                                        "--points or --block is given)");
   cmd->callback([args, cmd] {
     args->points_given = cmd->count("--points") > 0;
+    args->block_given = cmd->count("--block") > 0;
     learn_plugin("train").run_train(*args);
   });
 }

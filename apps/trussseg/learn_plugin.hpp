@@ -25,10 +25,12 @@ struct TrainRequest {
   std::size_t max_scans = 0;
   bool no_rotate = false;
   bool points_given = false;  ///< --points was on the command line (else --init keeps the base's count)
+  float block = 0;            ///< --block: side of the square input blocks (m); 0 = whole scans
+  bool block_given = false;   ///< --block was on the command line (else --init keeps the base's)
   learn::TrainSettings opt;
 };
 
-inline constexpr int kLearnPluginVersion = 2;
+inline constexpr int kLearnPluginVersion = 3;
 
 /// What the plugin's entry point returns. Both functions throw InputError on bad input, as the rest
 /// of the CLI does.

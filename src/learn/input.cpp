@@ -9,29 +9,34 @@
 namespace trussseg::learn {
 
 std::vector<std::int64_t> sample_points(const ScanData& scan, int n, std::mt19937_64& rng) {
+  return sample_from(scan.valid, n, rng, scan.name);
+}
+
+std::vector<std::int64_t> sample_from(const std::vector<std::int64_t>& pool, int n, std::mt19937_64& rng,
+                                      const std::string& name, bool repeat) {
   if (n < 1) throw InputError("--points: must be at least 1");
-  if (scan.valid.empty()) throw InputError(scan.name + ": no finite point");
+  if (pool.empty()) throw InputError(name + ": no finite point");
   std::vector<std::int64_t> out;
   const std::size_t want = std::size_t(n);
-  if (scan.valid.size() >= want) {
+  if (pool.size() >= want) {
     // Partial Fisher-Yates: only the first `want` positions are drawn.
-    std::vector<std::int64_t> pool = scan.valid;
+    out = pool;
     for (std::size_t i = 0; i < want; ++i) {
-      std::uniform_int_distribution<std::size_t> pick(i, pool.size() - 1);
-      std::swap(pool[i], pool[pick(rng)]);
+      std::uniform_int_distribution<std::size_t> pick(i, out.size() - 1);
+      std::swap(out[i], out[pick(rng)]);
     }
-    pool.resize(want);
-    out = std::move(pool);
+    out.resize(want);
   } else {
-    out = scan.valid;
-    std::uniform_int_distribution<std::size_t> pick(0, scan.valid.size() - 1);
-    while (out.size() < want) out.push_back(scan.valid[pick(rng)]);
+    out = pool;
+    std::uniform_int_distribution<std::size_t> pick(0, pool.size() - 1);
+    while (repeat && out.size() < want) out.push_back(pool[pick(rng)]);
   }
   return out;
 }
 
 void BatchBuilder::add(const ScanData& scan, const std::vector<std::int64_t>& encoder,
-                       const std::vector<std::int64_t>& query, const Augmentation& aug, std::mt19937_64& rng) {
+                       const std::vector<std::int64_t>& query, const Augmentation& aug, std::mt19937_64& rng,
+                       const Eigen::Vector3f& origin) {
   if (encoder.empty()) throw InputError(scan.name + ": no point to encode");
   const bool has_query = !query.empty();
   if (offset_.empty()) separate_query_ = has_query;
@@ -42,7 +47,7 @@ void BatchBuilder::add(const ScanData& scan, const std::vector<std::int64_t>& en
   auto transform = [&](const std::vector<std::int64_t>& idx) {
     std::vector<Eigen::Vector3f> p(idx.size());
     for (std::size_t r = 0; r < idx.size(); ++r) {
-      p[r] = rot * scan.xyz[std::size_t(idx[r])];
+      p[r] = rot * (scan.xyz[std::size_t(idx[r])] - origin);
       if (aug.jitter > 0) p[r] += Eigen::Vector3f(noise(rng), noise(rng), noise(rng));
     }
     return p;

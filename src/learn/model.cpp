@@ -1,6 +1,7 @@
 #include "trussseg/learn/model.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "trussseg/core/error.hpp"
 #include "trussseg/learn/pointnet.hpp"
@@ -45,6 +46,7 @@ nlohmann::json to_json(const ModelSpec& s) {
     j["feature_propagation"] = s.fp;
     j["head_mlp"] = s.pn2_head;
   }
+  if (s.block > 0) j["block_m"] = s.block;
   return j;
 }
 
@@ -67,6 +69,8 @@ ModelSpec model_spec_from_json(const nlohmann::json& j, const std::string& sourc
     } else {
       throw InputError(source + ": unknown model kind '" + s.kind + "' (pointnet, pointnet2)");
     }
+    s.block = j.value("block_m", 0.f);
+    if (!(s.block >= 0) || !std::isfinite(s.block)) throw InputError(source + ": block_m must be a non-negative length");
     auto positive = [&](const std::vector<int>& v) { return std::all_of(v.begin(), v.end(), [](int w) { return w > 0; }); };
     bool ok = positive(s.pn_local) && positive(s.pn_global) && positive(s.pn_head) && positive(s.pn2_head);
     for (const auto& l : s.sa) ok = ok && positive(l.mlp);

@@ -79,8 +79,10 @@ nlohmann::json describe_model(const ModelSpec& spec, const TrainOptions& o, cons
        {{"features", to_string(spec.features)},
         {"channels", channel_names(spec.features)},
         {"points", o.points},
-        {"coordinates", spec.kind == "pointnet2" ? "centred on the encoder sample's centroid, metres, unscaled"
-                                                 : "sensor frame, metres, unnormalized"},
+        {"coordinates", spec.kind == "pointnet2"
+                            ? "centred on the encoder sample's centroid, metres, unscaled"
+                            : (spec.block > 0 ? "sensor frame shifted to the block's centre in x and y, metres, unnormalized"
+                                              : "sensor frame, metres, unnormalized")},
         {"normals", {{"k", normals.k}, {"window", normals.window}, {"max_distance", normals.max_distance}}}}},
       {"training",
        {{"epochs_max", o.epochs}, {"epochs_run", int(s.epochs.size())}, {"best_epoch", s.best_epoch},
@@ -120,6 +122,13 @@ std::string fine_tuning_line(const nlohmann::json& training) {
   return line.empty() ? line : line + "; the other lines describe this run\n";
 }
 
+/// A length for people: 6 -> "6", 2.5 -> "2.5".
+std::string trimmed(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 std::string model_card(const nlohmann::json& m) {
   std::ostringstream o;
   const auto& a = m["architecture"];
@@ -138,7 +147,12 @@ std::string model_card(const nlohmann::json& m) {
     << "## Use\n\n    trussseg segment --method learned --model <this directory> --threshold pr|roc|<number> ...\n\n"
     << "## Input\n\n"
     << "- features: " << m["input"]["features"].get<std::string>() << " (channels: " << m["input"]["channels"].dump() << ")\n"
-    << "- " << m["input"]["points"].get<int>() << " points per scan are encoded; every valid point gets a score\n"
+    << "- " << m["input"]["points"].get<int>()
+    << (a.contains("block_m") ? " points per block of " + trimmed(a["block_m"].get<double>()) +
+                                    " m x " + trimmed(a["block_m"].get<double>()) +
+                                    " m (all heights) are encoded; every valid point gets a score from the block centred on it"
+                              : std::string(" points per scan are encoded; every valid point gets a score"))
+    << "\n"
     << "- coordinates: " << m["input"]["coordinates"].get<std::string>() << "\n"
     << "- normals and curvature: PCA of k = " << m["input"]["normals"]["k"].get<int>() << " neighbours\n\n"
     << "## Training\n\n"

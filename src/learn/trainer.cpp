@@ -13,6 +13,7 @@
 
 #include "trussseg/core/error.hpp"
 #include "trussseg/io/atomic_file.hpp"
+#include "trussseg/learn/blocks.hpp"
 #include "trussseg/learn/device.hpp"
 #include "trussseg/learn/input.hpp"
 #include "trussseg/learn/model_dir.hpp"
@@ -116,6 +117,7 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
     for (const auto& s : *set)
       if (s.truth.empty()) throw InputError(s.name + ": no labels");
   if (opt.points < 1) throw InputError("--points: must be at least 1");
+  if (!(opt.model.block >= 0) || !std::isfinite(opt.model.block)) throw InputError("--block: must be >= 0 (0 = whole scans)");
   if (opt.batch < 1) throw InputError("--batch: must be at least 1");
   if (opt.epochs < 1) throw InputError("--epochs: must be at least 1");
   if (!(opt.lr > 0)) throw InputError("--lr: must be positive");
@@ -171,7 +173,13 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
         Augmentation aug;
         if (opt.rotate) aug.yaw = std::uniform_real_distribution<float>(0.f, 2.f * std::numbers::pi_v<float>)(rng);
         aug.jitter = opt.jitter;
-        builder.add(scan, sample_points(scan, opt.points, rng), {}, aug, rng);
+        if (opt.model.block > 0) {
+          const Block b = random_block(scan, opt.model.block, rng);
+          builder.add(scan, sample_from(b.members, opt.points, rng, scan.name, /*repeat=*/false), {}, aug, rng,
+                      Eigen::Vector3f(b.centre.x(), b.centre.y(), 0.f));
+        } else {
+          builder.add(scan, sample_points(scan, opt.points, rng), {}, aug, rng);
+        }
       }
       const torch::Tensor logits = model.forward(builder.batch().to(device));
       const torch::Tensor loss = torch::binary_cross_entropy_with_logits(logits, builder.truth().to(device));

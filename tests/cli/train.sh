@@ -112,6 +112,28 @@ assert v.endswith(":points=256"), v
 PY
 fi
 
+# --block: the network sees square columns of the scan; model.json and the card record it, a
+# fine-tune keeps it, and segment scores every valid point from the block around it.
+if ! "$T" train --model pointnet --data "$dir/data" --out "$dir/blk" --epochs 1 --points 64 --block 3 \
+    --val-split 0.34 >"$dir/out" 2>"$dir/err"; then
+  echo "FAIL block: $(head -3 "$dir/err")"
+  fail=1
+elif ! "$T" train --model pointnet --data "$dir/data" --out "$dir/blk2" --epochs 1 --val-split 0.34 \
+    --init "$dir/blk" >"$dir/out" 2>"$dir/err" ||
+     ! "$T" segment --method learned --model "$dir/blk2" "$dir/data/00001.pcd" -o "$dir/blk.pcd" 2>"$dir/err"; then
+  echo "FAIL block fine-tune or segment: $(head -3 "$dir/err")"
+  fail=1
+else
+  $py - "$dir/blk/model.json" "$dir/blk2/model.json" <<'PY' || fail=1
+import json, sys
+for path in sys.argv[1:]:
+    m = json.load(open(path))
+    assert m["architecture"]["block_m"] == 3 and m["input"]["points"] == 64, (path, m["architecture"], m["input"])
+PY
+  grep -q "points per block of 3 m x 3 m" "$dir/blk/MODEL_CARD.md" || { echo "FAIL block: model card"; fail=1; }
+fi
+expect_fail block-negative "--block" train --model pointnet --data "$dir/data" --out "$dir/x" --block -2
+
 # --init fine-tunes a trained model: same architecture, recorded in model.json; another network or
 # feature set is refused. --points sets another sample size; without it the base's is kept.
 if ! "$T" train --model pointnet --data "$dir/data" --out "$dir/ft" --epochs 1 --points 192 --val-split 0.34 \

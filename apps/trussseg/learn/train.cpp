@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -57,6 +58,8 @@ void run_train(const TrainRequest& a) {
   } else {
     throw InputError("--model: '" + a.model + "' is not pointnet or pointnet2");
   }
+  if (!(a.block >= 0) || !std::isfinite(a.block)) throw InputError("--block: must be >= 0 (0 = whole scans)");
+  opt.model.block = a.block;
   opt.rotate = !a.no_rotate;
   if (a.normals_k < 3) throw InputError("--normals-k: must be at least 3");
   NormalsConfig normals;
@@ -75,6 +78,7 @@ void run_train(const TrainRequest& a) {
     // counts scaled as `segment --points` scales them; without it the base's own size is kept.
     if (!a.points_given) opt.points = base.points;
     opt.model = learn::resample_spec(base.spec, base.points, opt.points);
+    if (a.block_given) opt.model.block = a.block;
     normals = base.normals;
     opt.init_weights = (fs::path(a.init) / "model.pt").string();
     const auto& t = base.meta.value("training", nlohmann::json::object());
@@ -114,8 +118,9 @@ void run_train(const TrainRequest& a) {
     if (tty) std::fprintf(stderr, "\rtrain: loading scans %zu/%zu", i + 1, files.size());
   }
   if (tty) std::fprintf(stderr, "\n");
-  std::fprintf(stderr, "train: %s (%s) on %zu scans, %zu for validation, %d points per scan\n", a.model.c_str(),
-               learn::to_string(features).c_str(), train.size(), val.size(), opt.points);
+  std::fprintf(stderr, "train: %s (%s) on %zu scans, %zu for validation, %d points per %s\n", a.model.c_str(),
+               learn::to_string(features).c_str(), train.size(), val.size(), opt.points,
+               opt.model.block > 0 ? ("block of " + std::to_string(opt.model.block) + " m").c_str() : "scan");
 
   learn::TrainCallbacks cb;
   const int epochs = opt.epochs;

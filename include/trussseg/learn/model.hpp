@@ -52,6 +52,10 @@ struct ModelSpec {
   std::vector<SetAbstractionSpec> sa;
   std::vector<std::vector<int>> fp;
   std::vector<int> pn2_head{128};
+  /// Side (m) of the square blocks the network sees instead of whole scans (blocks.hpp); 0: whole
+  /// scans. The sample size (input.points) then counts points per block. In model.json as
+  /// "block_m", absent for whole scans.
+  float block = 0;
 };
 
 /// PointNet++ default levels: the paper's radii 0.1/0.2/0.4/0.8 m scaled by `radius_scale` and

@@ -50,7 +50,9 @@ LoadedModel load_model_dir(const std::filesystem::path& dir, const torch::Device
 ModelSpec resample_spec(const ModelSpec& spec, int trained_points, int points);
 
 /// Structure score in [0, 1] for every point of the scan (0 for invalid points): the encoder sees a
-/// seeded sample of `points` valid points, every valid point is a query point.
+/// seeded sample of `points` valid points, every valid point is a query point. Block models
+/// (spec.block > 0) do this per block of tile_blocks(), with `points` samples of each block scoring
+/// its core points.
 std::vector<float> predict_scan(SegmentationNet& net, const ModelSpec& spec, const ScanData& scan, int points,
                                 const torch::Device& device, std::uint64_t seed = 0);
 
