@@ -118,9 +118,10 @@ void run_train(const TrainRequest& a) {
     if (tty) std::fprintf(stderr, "\rtrain: loading scans %zu/%zu", i + 1, files.size());
   }
   if (tty) std::fprintf(stderr, "\n");
+  char per[64] = "scan";
+  if (opt.model.block > 0) std::snprintf(per, sizeof per, "block of %g m", double(opt.model.block));
   std::fprintf(stderr, "train: %s (%s) on %zu scans, %zu for validation, %d points per %s\n", a.model.c_str(),
-               learn::to_string(features).c_str(), train.size(), val.size(), opt.points,
-               opt.model.block > 0 ? ("block of " + std::to_string(opt.model.block) + " m").c_str() : "scan");
+               learn::to_string(features).c_str(), train.size(), val.size(), opt.points, per);
 
   learn::TrainCallbacks cb;
   const int epochs = opt.epochs;
