@@ -16,7 +16,10 @@
 //  - a planar region no wider than bar_max_width is a bar face: structure, wherever it lies (this
 //    recovers the stubs inside the slab without trusting misaligned eigenvectors of partial stubs);
 //  - points in no region keep the coarse decision, refined by a neighbour vote;
-//  - the density threshold falls with range^2 (density_filter.hpp), so sparse far bars survive.
+//  - the density threshold can fall with range^2 (density_filter.hpp), so sparse far bars survive;
+//    the tuned preset only drops isolated returns, the regions having decided the rest;
+//  - organized scans are segmented on every second row (row_step), the rows between taking the
+//    decision of their nearest segmented pixel: half the work, a square 0.7 deg grid on an OS1-128.
 #include <Eigen/Core>
 #include <cstdint>
 #include <span>
