@@ -19,6 +19,14 @@ ScanNormImpl::ScanNormImpl(int channels) {
   bias_ = register_parameter("bias", torch::zeros({channels}));
 }
 
+namespace {
+/// Per-channel mean and 1 / standard deviation of the rows of r, both (1, channels).
+std::pair<torch::Tensor, torch::Tensor> moments(const torch::Tensor& r) {
+  const torch::Tensor mean = r.mean(0, /*keepdim=*/true);
+  return {mean, torch::rsqrt((r - mean).pow(2).mean(0, /*keepdim=*/true) + 1e-5)};
+}
+}  // namespace
+
 torch::Tensor ScanNormImpl::forward(const torch::Tensor& x, const std::vector<std::int64_t>& offset) {
   if (offset.empty() || offset.back() != x.size(0))
     throw std::logic_error("ScanNorm: the scan offsets do not cover the rows");
@@ -27,9 +35,8 @@ torch::Tensor ScanNormImpl::forward(const torch::Tensor& x, const std::vector<st
   std::int64_t begin = 0;
   for (std::int64_t end : offset) {
     const torch::Tensor s = x.slice(0, begin, end);
-    const torch::Tensor centred = s - s.mean(0, /*keepdim=*/true);
-    const torch::Tensor var = centred.pow(2).mean(0, /*keepdim=*/true);
-    parts.push_back(centred * torch::rsqrt(var + 1e-5));
+    const auto [mean, inv_std] = moments(s);
+    parts.push_back((s - mean) * inv_std);
     begin = end;
   }
   return torch::cat(parts, 0) * weight_ + bias_;
@@ -48,8 +55,7 @@ std::pair<torch::Tensor, torch::Tensor> ScanNormImpl::forward_pair(const torch::
   std::int64_t rb = 0, xb = 0;
   for (std::size_t b = 0; b < offset.size(); ++b) {
     const torch::Tensor r = reference.slice(0, rb, ref_offset[b]);
-    const torch::Tensor mean = r.mean(0, /*keepdim=*/true);
-    const torch::Tensor inv_std = torch::rsqrt((r - mean).pow(2).mean(0, /*keepdim=*/true) + 1e-5);
+    const auto [mean, inv_std] = moments(r);
     ref_parts.push_back((r - mean) * inv_std);
     parts.push_back((x.slice(0, xb, offset[b]) - mean) * inv_std);
     rb = ref_offset[b];

@@ -54,8 +54,8 @@ torch::Tensor PointNetSeg::forward(const PointBatch& batch) {
     return out_->forward(head_->forward(h, qoff)).squeeze(1);
   }
   auto [fe, fq] = first_sn_->forward_pair(torch::cat(per_scan_encoder, 0), batch.offset, first, qoff);
-  auto [he, hq] = head_->forward_pair(torch::relu(fe), batch.offset, torch::relu(fq), qoff);
-  return out_->forward(hq).squeeze(1);
+  // The head runs on the encoder rows only for their statistics.
+  return out_->forward(head_->forward_pair(torch::relu(fe), batch.offset, torch::relu(fq), qoff).second).squeeze(1);
 }
 
 }  // namespace trussseg::learn

@@ -4,7 +4,6 @@
 #include <random>
 
 #include "trussseg/learn/blocks.hpp"
-
 #include "trussseg/learn/input.hpp"
 #include "trussseg/learn/model_dir.hpp"
 
@@ -30,7 +29,7 @@ std::vector<float> predict_blocks(SegmentationNet& net, const ModelSpec& spec, c
       std::mt19937_64 rng(seed ^ (std::uint64_t(b.cell_x) * 0x9e3779b97f4a7c15ull) ^
                           (std::uint64_t(b.cell_y) * 0xc2b2ae3d27d4eb4full));
       builder.add(scan, sample_from(b.members, points, rng, scan.name, /*repeat=*/false), b.core, Augmentation{}, rng,
-                  Eigen::Vector3f(b.centre.x(), b.centre.y(), 0.f));
+                  b.origin());
     }
     const torch::Tensor prob = torch::sigmoid(net.forward(builder.batch().to(device))).to(torch::kCPU).contiguous();
     const float* p = prob.data_ptr<float>();

@@ -176,7 +176,7 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
         if (opt.model.block > 0) {
           const Block b = random_block(scan, opt.model.block, rng);
           builder.add(scan, sample_from(b.members, opt.points, rng, scan.name, /*repeat=*/false), {}, aug, rng,
-                      Eigen::Vector3f(b.centre.x(), b.centre.y(), 0.f));
+                      b.origin());
         } else {
           builder.add(scan, sample_points(scan, opt.points, rng), {}, aug, rng);
         }

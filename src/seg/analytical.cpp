@@ -134,6 +134,11 @@ void reject_clutter_components(AnalyticalResult& res, const NeighbourLists& list
   }
 }
 
+/// The coarse step's rule: within the RANSAC threshold of the support plane, if one was found.
+bool in_ground_slab(const AnalyticalResult& res, float threshold, const Eigen::Vector3f& p) {
+  return res.plane_found && std::abs(plane_distance(res.plane, p)) <= threshold;
+}
+
 /// The whole pipeline on every point (row_step aside).
 AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points, int width,
                                   int height) {
@@ -168,7 +173,7 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
     res.plane_found = fit.found;
     for (std::size_t i = 0; i < n; ++i) {
       if (!valid[i]) continue;
-      if (fit.found && std::abs(plane_distance(fit.plane, points[i])) <= c.ransac_threshold)
+      if (in_ground_slab(res, c.ransac_threshold, points[i]))
         res.coarse_ground[i] = 1;
       else
         res.pred[i] = 1;
@@ -342,8 +347,7 @@ AnalyticalResult segment_every_nth_row(const AnalyticalConfig& c, std::span<cons
       const std::size_t i = std::size_t(r) * w + std::size_t(col);
       const Eigen::Vector3f& p = points[i];
       if (!p.allFinite()) continue;
-      if (c.coarse && res.plane_found && std::abs(plane_distance(res.plane, p)) <= c.ransac_threshold)
-        res.coarse_ground[i] = 1;
+      res.coarse_ground[i] = in_ground_slab(res, c.ransac_threshold, p);  // no plane without the coarse step
       if (r % step == 0) {
         const std::size_t s = std::size_t(above) * w + std::size_t(col);
         res.pred[i] = part.pred[s];
@@ -363,7 +367,7 @@ AnalyticalResult segment_every_nth_row(const AnalyticalConfig& c, std::span<cons
         }
       }
       if (!found) {
-        res.pred[i] = c.coarse && res.plane_found && !res.coarse_ground[i];
+        res.pred[i] = res.plane_found && !res.coarse_ground[i];
         continue;
       }
       res.pred[i] = part.pred[best];

@@ -160,7 +160,7 @@ TEST(Blocks, InferenceScoresACoreAsTrainingScoresItsWholeBlock) {
     if (b.members.size() > std::size_t(points) || b.core.size() == b.members.size()) continue;  // sampled or all core
     BatchBuilder builder(spec.features, net->centred_input());
     std::mt19937_64 rng(0);
-    builder.add(scan, b.members, {}, {}, rng, Eigen::Vector3f(b.centre.x(), b.centre.y(), 0.f));
+    builder.add(scan, b.members, {}, {}, rng, b.origin());
     const torch::Tensor prob = torch::sigmoid(net->forward(builder.batch())).contiguous();
     for (std::size_t r = 0; r < b.members.size(); ++r)
       if (std::binary_search(b.core.begin(), b.core.end(), b.members[r])) {
@@ -184,7 +184,7 @@ TEST(Blocks, ATinyBlockPointNetOverfitsAField) {
     for (int k = 0; k < 4; ++k) {
       const Block blk = random_block(scan, spec.block, rng);
       b.add(scan, sample_from(blk.members, 256, rng, "field", false), {}, {}, rng,
-            Eigen::Vector3f(blk.centre.x(), blk.centre.y(), 0.f));
+            blk.origin());
     }
     const torch::Tensor loss = torch::binary_cross_entropy_with_logits(net->forward(b.batch()), b.truth());
     optim.zero_grad();

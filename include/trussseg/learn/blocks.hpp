@@ -21,6 +21,8 @@ struct Block {
   std::vector<std::int64_t> members;  ///< valid points inside the square: the encoder's pool
   std::vector<std::int64_t> core;     ///< points this block predicts (tile_blocks only)
   std::int64_t cell_x = 0, cell_y = 0;  ///< tile_blocks: the core cell, for seeding its sample
+  /// The origin of the block's coordinates (BatchBuilder::add): its centre, at the sensor's height.
+  Eigen::Vector3f origin() const { return {centre.x(), centre.y(), 0.f}; }
 };
 
 /// Training: the block around a valid point drawn uniformly (so dense near-range surfaces are drawn
