@@ -283,6 +283,41 @@ TEST(Dataset, TrainScenesAreRedrawnPerScanWithTheSensorAtTheFixedPosition) {
   for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(again.scans[i].pose.position, r.scans[i].pose.position);
 }
 
+// train-dense exists to put as much structure in a scan as a lattice does (its yaml says why);
+// train-trees, its parent, has about a fifth. Measured with the full OS1-128 on 16 scans each.
+double structure_fraction(const std::string& preset, std::size_t count) {
+  TempDir dir("fraction_" + preset);
+  DatasetOptions o;
+  o.scene = load_scene_spec(preset);
+  o.sensor = load_sensor_model("os1-128");
+  o.seed = 5;
+  o.count = count;
+  const DatasetResult r = generate_dataset(o, dir.path);
+  std::size_t structure = 0, returns = 0;
+  for (const auto& rec : r.scans) {
+    const PointCloud c = read_pcd(dir.path / rec.file);
+    const auto labels = c.scalar("label");
+    const auto z = c.scalar("z");
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      if (!std::isfinite(z[i])) continue;
+      ++returns;
+      structure += labels[i] > 0;
+    }
+  }
+  return double(structure) / double(returns);
+}
+
+TEST(Dataset, TrainDenseScansHoldAsMuchStructureAsALatticeScan) {
+  const double dense = structure_fraction("train-dense", 16);
+  const double trees = structure_fraction("train-trees", 16);
+  const double lattice = structure_fraction("ortho-test", 16);
+  EXPECT_GT(dense, 0.45);
+  EXPECT_LT(trees, 0.35);
+  EXPECT_GT(lattice, 0.45);
+  EXPECT_LT(std::abs(dense - lattice), 0.2) << dense << " vs " << lattice;
+  EXPECT_GT(dense, 2 * trees) << dense << " vs " << trees;
+}
+
 TEST(Dataset, BadOptionsAreInputErrors) {
   TempDir dir("bad");
   DatasetOptions o = small_options(0);

@@ -44,7 +44,7 @@ std::size_t terrain_triangles(const Scene& s) {
 TEST(ScenePresets, EmbeddedTextMatchesConfigFiles) {
   std::set<std::string> names;
   for (const auto& p : builtin_scene_presets()) names.insert(std::string(p.name));
-  for (const char* n : {"ortho-test", "crossed-test", "train", "train-trees"}) EXPECT_TRUE(names.count(n)) << n;
+  for (const char* n : {"ortho-test", "crossed-test", "train", "train-trees", "train-dense"}) EXPECT_TRUE(names.count(n)) << n;
   for (const auto& p : builtin_scene_presets()) {
     const auto file = std::filesystem::path(TRUSSSEG_SOURCE_DIR) / "configs" / "scenes" / (std::string(p.name) + ".yaml");
     EXPECT_EQ(read_text(file), std::string(p.yaml)) << file;
@@ -151,7 +151,8 @@ TEST(Scene, BuildIsAPureFunctionOfSpecAndSeed) {
   }
 }
 
-// Both training presets: train (sensor at a fixed height) and train-trees (height drawn per scene).
+// The training presets: train (sensor at a fixed height), train-trees and train-dense (height drawn
+// per scene).
 class TrainScenes : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(TrainScenes, KeepTheSensorClearAndVary) {
@@ -220,7 +221,7 @@ TEST_P(TrainScenes, KeepTheSensorClearAndVary) {
   EXPECT_GT(leaning, 20);
 }
 
-INSTANTIATE_TEST_SUITE_P(Presets, TrainScenes, ::testing::Values("train", "train-trees"));
+INSTANTIATE_TEST_SUITE_P(Presets, TrainScenes, ::testing::Values("train", "train-trees", "train-dense"));
 
 TEST(Scene, GroundContactBarsTouchTheFlatPadAndHalfLieFaceDown) {
   const SceneSpec spec = parse_scene_spec(
