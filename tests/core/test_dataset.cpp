@@ -285,6 +285,7 @@ TEST(Dataset, TrainScenesAreRedrawnPerScanWithTheSensorAtTheFixedPosition) {
 
 // train-dense exists to put as much structure in a scan as a lattice does (its yaml says why);
 // train-trees, its parent, has about a fifth. Measured with the full OS1-128 on 16 scans each.
+namespace {
 double structure_fraction(const std::string& preset, std::size_t count) {
   TempDir dir("fraction_" + preset);
   DatasetOptions o;
@@ -306,6 +307,7 @@ double structure_fraction(const std::string& preset, std::size_t count) {
   }
   return double(structure) / double(returns);
 }
+}  // namespace
 
 TEST(Dataset, TrainDenseScansHoldAsMuchStructureAsALatticeScan) {
   const double dense = structure_fraction("train-dense", 16);
