@@ -4,8 +4,8 @@
 # text in), so `--scene train-dense` works without this file.
 # Why: structure is 57-70 % of an ortho-test or crossed-test scan's returns (10 to 200 scans)
 # against 22 % of a train-trees scan's, and most of it within 5 m of the sensor. The block
-# PointNet trained on train-trees found 94 % of the structure within 1.5 m of the sensor but only
-# 64-81 % at 3-10 m on the Figure 7 scans, and it gave 20 scans of this scene the same picture
+# PointNet trained on train-trees found 90-94 % of the structure within 1.5 m of the sensor but
+# only 64-81 % at 3-10 m on 5 + 5 Figure 7 scans, and it gave 20 scans of this scene the same picture
 # (70.4 % IoU, 92 % precision, 75 % recall at its ROC threshold) as the lattices (72.7 / 73.8 %):
 # a block among many bars is what it had not learnt. 300-500 bars within 12 m give 60 % structure
 # (20 scans, seed 3). Trees are placed only where they touch no bar, so most stand beyond the bars.
