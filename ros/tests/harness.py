@@ -15,9 +15,10 @@ import xmlrpc.client
 
 import numpy as np
 
-# PCD TYPE/SIZE -> numpy, and PointField datatypes (sensor_msgs/PointField constants).
-_PCD_TYPES = {("F", 4): "<f4", ("F", 8): "<f8", ("U", 1): "u1", ("U", 2): "<u2", ("U", 4): "<u4",
-              ("I", 1): "i1", ("I", 2): "<i2", ("I", 4): "<i4"}
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tests", "cli", "lib"))
+import pcd  # noqa: E402  (the tests' independent PCD reader)
+
+# PointField datatypes (sensor_msgs/PointField constants).
 POINTFIELD = {1: "i1", 2: "u1", 3: "<i2", 4: "<u2", 5: "<i4", 6: "<u4", 7: "<f4", 8: "<f8"}
 POINTFIELD_OF = {np.dtype(v).str: k for k, v in POINTFIELD.items()}  # "<f4" -> 7, "|u1" -> 2, ...
 
@@ -46,27 +47,9 @@ def finish(name):
 
 
 def read_pcd(path):
-    """A binary PCD file as (structured array of shape (HEIGHT, WIDTH), header dict)."""
-    with open(path, "rb") as f:
-        blob = f.read()
-    header, pos = {}, 0
-    while True:
-        end = blob.index(b"\n", pos)
-        line = blob[pos:end].decode("ascii").strip()
-        pos = end + 1
-        if not line or line.startswith("#"):
-            continue
-        key, *values = line.split()
-        header[key] = values
-        if key == "DATA":
-            break
-    if header["DATA"][0] != "binary":
-        raise ValueError(f"{path}: DATA {header['DATA'][0]}, the tests write binary")
-    dtype = np.dtype([(name, _PCD_TYPES[(t, int(s))], (int(c),)) if int(c) > 1 else (name, _PCD_TYPES[(t, int(s))])
-                      for name, s, t, c in zip(header["FIELDS"], header["SIZE"], header["TYPE"], header["COUNT"])])
-    width, height = int(header["WIDTH"][0]), int(header["HEIGHT"][0])
-    points = np.frombuffer(blob, dtype=dtype, count=width * height, offset=pos)
-    return points.reshape(height, width), header
+    """A binary PCD file as (structured array of shape (HEIGHT, WIDTH), header dict): the tests' one
+    independent PCD reader, tests/cli/lib/pcd.py."""
+    return pcd.read_structured(path)
 
 
 def add_field(points, name, values):
