@@ -166,21 +166,15 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
   if (c.coarse) {
     const std::vector<Eigen::Vector3f> voxels = voxel_grid_centroids(points, c.voxel_leaf);
     res.timings.voxel_ms = ms_since(t);
-    RansacPlaneConfig rc;
-    rc.distance_threshold = c.ransac_threshold;
-    rc.iterations = c.ransac_iterations;
-    rc.seed = c.ransac_seed;
-    rc.score_sample = c.ransac_score_sample;
-    rc.refine = c.ransac_refine;
-    PlaneFit fit = fit_plane_ransac(voxels, rc);
+    PlaneFit fit = fit_plane_ransac(voxels, c.ransac);
     if (fit.found && c.plane_to_densest_layer)
-      fit = refine_plane_to_densest_layer(voxels, fit.plane, c.ransac_threshold);
+      fit = refine_plane_to_densest_layer(voxels, fit.plane, c.ransac.distance_threshold);
     res.timings.ransac_ms = ms_since(t);
     res.plane = fit.plane;
     res.plane_found = fit.found;
     for (std::size_t i = 0; i < n; ++i) {
       if (!valid[i]) continue;
-      if (in_ground_slab(res, c.ransac_threshold, points[i]))
+      if (in_ground_slab(res, c.ransac.distance_threshold, points[i]))
         res.coarse_ground[i] = 1;
       else
         res.pred[i] = 1;
@@ -195,14 +189,10 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
     // The paper runs the fine step on the coarse ground only; without the coarse step, and in the
     // improved mode (whose regions may overrule the slab anywhere), on every point.
     const std::vector<std::uint8_t>& domain = (c.coarse && !c.shape_classifier) ? res.coarse_ground : valid;
-    NormalsConfig nc;
-    nc.k = c.normals_k;
-    nc.window = c.normals_window;
-    nc.max_distance = c.normals_max_distance;
-    nc.window_candidates = c.normals_window_candidates;
+    const NormalsConfig& nc = c.normals;
     // The paper authors' code takes normals over the whole cloud and region-growing neighbours
     // (another k) within the domain; by default one set of lists serves both.
-    const bool own_rg_lists = c.normals_whole_cloud || (c.rg_k > 0 && c.rg_k != c.normals_k);
+    const bool own_rg_lists = c.normals_whole_cloud || (c.rg_k > 0 && c.rg_k != nc.k);
     const std::vector<std::uint8_t>& normals_domain = c.normals_whole_cloud ? valid : domain;
     lists = normal_neighbourhoods(points, normals_domain, nc, width, height);
     std::vector<float> spread;
@@ -211,7 +201,7 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
                                                   c.shape_classifier ? &axis : nullptr);
     if (own_rg_lists) {
       NormalsConfig rc = nc;
-      rc.k = c.rg_k > 0 ? c.rg_k : c.normals_k;
+      rc.k = c.rg_k > 0 ? c.rg_k : nc.k;
       lists = normal_neighbourhoods(points, domain, rc, width, height);
       // Only domain points grow or join regions.
       const Eigen::Vector3f none = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
@@ -232,19 +222,10 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
       }
     }
     res.timings.normals_ms = ms_since(t);
-    RegionGrowingConfig rg;
-    rg.smoothness_deg = c.rg_smoothness_deg;
-    rg.curvature_threshold = c.rg_curvature_threshold;
-    rg.min_cluster_size = c.rg_min_cluster_size;
-    rg.max_cluster_size = c.rg_max_cluster_size;
-    rg.compare_with_seed = c.rg_seed_normal;
-    const Regions regions = grow_regions(normals, lists, rg);
+    const Regions regions = grow_regions(normals, lists, c.region_growing);
     res.timings.region_growing_ms = ms_since(t);
 
-    ClusterCheckConfig cc;
-    cc.check = parse_cluster_check(c.cluster_check);
-    cc.max_ratio = c.ratio_threshold;
-    cc.max_extent = c.magnitude_threshold;
+    const ClusterCheckConfig& cc = c.cluster_check;
     res.clusters.reserve(regions.clusters.size());
     res.region = regions.label;
     if (!c.shape_classifier) {
@@ -265,7 +246,7 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
         // regions lying like the ground near the support plane: far ground is sparse because the
         // scan rings spread apart, not because it has holes.
         const bool ground_like = res.plane_found && std::abs(r.normal.dot(res.plane.head<3>())) > 0.906f &&
-                                 std::abs(plane_distance(res.plane, r.centroid)) < 2 * c.ransac_threshold;
+                                 std::abs(plane_distance(res.plane, r.centroid)) < 2 * c.ransac.distance_threshold;
         if (kind == RegionKind::Support && !ground_like && c.support_min_fill > 0 &&
             fill_ratio(points, members, r) < c.support_min_fill)
           kind = RegionKind::BarFace;
@@ -318,13 +299,7 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
 
   // ---- density
   if (c.density) {
-    DensityFilterConfig dc;
-    dc.radius = c.density_radius;
-    dc.min_neighbours = c.density_min_neighbours;
-    dc.reference_range = c.density_reference_range;
-    dc.min_floor = c.density_min_floor;
-    dc.count_all = c.density_count_all;
-    density_filter(points, res.pred, dc, lists_cover_all ? &lists : nullptr);
+    density_filter(points, res.pred, c.density_filter, lists_cover_all ? &lists : nullptr);
     res.timings.density_ms = ms_since(t);
   }
   for (std::size_t i = 0; i < n; ++i)
@@ -362,14 +337,14 @@ AnalyticalResult segment_every_nth_row(const AnalyticalConfig& c, std::span<cons
   res.plane_found = part.plane_found;
   res.clusters = std::move(part.clusters);
   res.timings = part.timings;
-  const float max_d2 = c.normals_max_distance * c.normals_max_distance;
+  const float max_d2 = c.normals.max_distance * c.normals.max_distance;
   for (int r = 0; r < height; ++r) {
     const int above = r / step, below = above + 1;  // segmented rows (in `sub`) around row r
     for (int col = 0; col < width; ++col) {
       const std::size_t i = std::size_t(r) * w + std::size_t(col);
       const Eigen::Vector3f& p = points[i];
       if (!p.allFinite()) continue;
-      res.coarse_ground[i] = in_ground_slab(res, c.ransac_threshold, p);  // no plane without the coarse step
+      res.coarse_ground[i] = in_ground_slab(res, c.ransac.distance_threshold, p);  // no plane without the coarse step
       if (r % step == 0) {
         const std::size_t s = std::size_t(above) * w + std::size_t(col);
         res.pred[i] = part.pred[s];

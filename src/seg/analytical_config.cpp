@@ -18,96 +18,128 @@ AnalyticalConfig paper_base() {
 /// implementation (config/config.yaml of github.com/Urwik/rs_seg_methods, and the values its code
 /// fixes where the config has none), checked decision by decision against it (docs/peer-rs-seg.md).
 void authors_parameters(AnalyticalConfig& c) {
-  c.voxel_leaf = 0.15f;        // VOXEL_SIZE
-  c.ransac_threshold = 0.8f;   // SAC_THRESHOLD: RANSAC inliers and the ground slab
-  c.ransac_iterations = 1000;
-  c.normals_k = 30;            // REGROW.normals.knn, over the whole cloud
+  c.voxel_leaf = 0.15f;                 // VOXEL_SIZE
+  c.ransac.distance_threshold = 0.8f;   // SAC_THRESHOLD: RANSAC inliers and the ground slab
+  c.ransac.iterations = 1000;
+  c.normals.k = 30;                     // REGROW.normals.knn, over the whole cloud
   c.normals_whole_cloud = true;
-  c.rg_seed_normal = true;     // PCL smooth mode off
-  c.rg_curvature_threshold = 1.0f;  // curvature_th: above any PCA curvature (<= 1/3), so no stop
+  c.region_growing.compare_with_seed = true;   // PCL smooth mode off
+  c.region_growing.curvature_threshold = 1.0f;  // curvature_th: above any PCA curvature (<= 1/3), so no stop
   if (c.coarse) {
-    c.rg_k = 20;               // REGROW.num_neighbors
-    c.rg_smoothness_deg = 25;  // REGROW.smoothness
-    c.rg_min_cluster_size = 15;
-    c.ratio_threshold = 0.3f;  // RAT_TH
-    c.magnitude_threshold = 1.4f;  // MAG_TH
+    c.rg_k = 20;                                // REGROW.num_neighbors
+    c.region_growing.smoothness_deg = 25;       // REGROW.smoothness
+    c.region_growing.min_cluster_size = 15;
+    c.cluster_check.max_ratio = 0.3f;           // RAT_TH
+    c.cluster_check.max_extent = 1.4f;          // MAG_TH
   } else {
     // Without the coarse step the code grows regions over the whole cloud with fixed values and
     // derives the thresholds from the node size: ratio NODE_WIDTH / NODE_LENGTH = 0.15 / 2,
     // magnitude NODE_LENGTH = 2 m.
     c.rg_k = 10;
-    c.rg_smoothness_deg = 10;
-    c.rg_min_cluster_size = 50;
-    c.rg_max_cluster_size = 25000;
-    c.ratio_threshold = 0.075f;
-    c.magnitude_threshold = 2.0f;
+    c.region_growing.smoothness_deg = 10;
+    c.region_growing.min_cluster_size = 50;
+    c.region_growing.max_cluster_size = 25000;
+    c.cluster_check.max_ratio = 0.075f;
+    c.cluster_check.max_extent = 2.0f;
   }
-  c.density_radius = 0.25f;    // DENSITY.radius
-  c.density_min_neighbours = 10;  // DENSITY.threshold
-  c.density_count_all = true;  // PCL RadiusOutlierRemoval searches the whole cloud
+  c.density_filter.radius = 0.25f;       // DENSITY.radius
+  c.density_filter.min_neighbours = 10;  // DENSITY.threshold
+  c.density_filter.count_all = true;     // PCL RadiusOutlierRemoval searches the whole cloud
 }
 
 }  // namespace
 
+namespace {
+constexpr AnalyticalMode kModes[] = {AnalyticalMode::Ratio,          AnalyticalMode::Magnitude,
+                                     AnalyticalMode::Hybrid,         AnalyticalMode::WoFine,
+                                     AnalyticalMode::WoCoarseRatio,  AnalyticalMode::WoCoarseMagnitude,
+                                     AnalyticalMode::WoCoarseHybrid, AnalyticalMode::Improved};
+}  // namespace
+
+const char* to_string(AnalyticalMode mode) {
+  switch (mode) {
+    case AnalyticalMode::Ratio: return "ratio";
+    case AnalyticalMode::Magnitude: return "magnitude";
+    case AnalyticalMode::Hybrid: return "hybrid";
+    case AnalyticalMode::WoFine: return "wofine";
+    case AnalyticalMode::WoCoarseRatio: return "wocoarse_ratio";
+    case AnalyticalMode::WoCoarseMagnitude: return "wocoarse_magnitude";
+    case AnalyticalMode::WoCoarseHybrid: return "wocoarse_hybrid";
+    case AnalyticalMode::Improved: return "improved";
+  }
+  return "?";  // only a value cast from outside the enumerators
+}
+
 std::vector<std::string> analytical_mode_names() {
-  return {"ratio", "magnitude", "hybrid", "wofine", "wocoarse_ratio", "wocoarse_magnitude", "wocoarse_hybrid",
-          "improved"};
+  std::vector<std::string> names;
+  for (AnalyticalMode m : kModes) names.emplace_back(to_string(m));
+  return names;
+}
+
+AnalyticalMode parse_analytical_mode(std::string_view name) {
+  for (AnalyticalMode m : kModes)
+    if (name == to_string(m)) return m;
+  std::string names;
+  for (const auto& n : analytical_mode_names()) names += (names.empty() ? "" : ", ") + n;
+  throw InputError("mode: unknown analytical mode '" + std::string(name) + "' (expected one of " + names + ")");
 }
 
 AnalyticalConfig analytical_config_for_mode(std::string_view mode) {
+  return analytical_config_for_mode(parse_analytical_mode(mode));
+}
+
+AnalyticalConfig analytical_config_for_mode(AnalyticalMode mode) {
   AnalyticalConfig c = paper_base();
-  c.mode = std::string(mode);
-  if (mode == "ratio" || mode == "magnitude" || mode == "hybrid") {
-    c.cluster_check = std::string(mode);
-    authors_parameters(c);
-  } else if (mode == "wofine") {
-    c.fine = false;
-    authors_parameters(c);
-  } else if (mode == "wocoarse_ratio" || mode == "wocoarse_magnitude" || mode == "wocoarse_hybrid") {
-    c.coarse = false;
-    c.cluster_check = std::string(mode.substr(std::string_view("wocoarse_").size()));
-    authors_parameters(c);
-  } else if (mode == "improved") {
-    c.cluster_check = "hybrid";
-    c.shape_classifier = true;
-    c.plane_to_densest_layer = true;
-    c.ransac_iterations = 200;
-    c.ransac_score_sample = 2000;
-    // Every second row of the range image (see row_step): an OS1-128's image becomes a square
-    // grid of 0.7 deg, and every stage does half the work. The values below were searched for it
-    // (`trussseg tune`, docs in README "Analytical segmentation") on 40 ortho-test + 40
-    // crossed-test scans of their own seed (77), never on the test sets, and rounded.
-    c.row_step = 2;
-    c.voxel_leaf = 0.15f;
-    c.ransac_threshold = 0.49f;
-    // The whole 5 x 5 window of the square grid, 8 nearest of them: a bar face seen a few pixels
-    // wide still gets a neighbourhood of its own.
-    c.normals_k = 8;
-    c.normals_window = 2;
-    c.normals_window_candidates = 0;
-    c.normals_max_distance = 0.85f;
-    // Small regions and a loose angle let short bar stubs at nodes form regions of their own.
-    c.rg_smoothness_deg = 15.6f;
-    c.rg_curvature_threshold = 0.055f;
-    c.rg_min_cluster_size = 6;
-    c.bar_max_width = 0.455f;
-    c.support_min_width = 0.45f;
-    // Broad planar regions off the support plane that fill less than 95 % of their rectangle are
-    // lattice faces (one fills about a quarter), not walls or plates.
-    c.support_min_fill = 0.95f;
-    c.planarity_max = 0.061f;
-    c.coplanar_tolerance = 0.095f;
-    c.linear_max = 0.05f;
-    c.vote_rounds = 3;
-    // The regions and the clutter components already decide what is structure; the density
-    // filter is left to drop isolated returns (no other structure point within 0.31 m).
-    c.density_radius = 0.31f;
-    c.density_min_neighbours = 1;
-  } else {
-    std::string names;
-    for (const auto& n : analytical_mode_names()) names += (names.empty() ? "" : ", ") + n;
-    throw InputError("mode: unknown analytical mode '" + std::string(mode) + "' (expected one of " + names + ")");
+  c.mode = mode;
+  switch (mode) {
+    case AnalyticalMode::Ratio: c.cluster_check.check = ClusterCheck::Ratio; break;
+    case AnalyticalMode::Magnitude: c.cluster_check.check = ClusterCheck::Magnitude; break;
+    case AnalyticalMode::Hybrid: c.cluster_check.check = ClusterCheck::Hybrid; break;
+    case AnalyticalMode::WoFine: c.fine = false; break;
+    case AnalyticalMode::WoCoarseRatio: c.coarse = false, c.cluster_check.check = ClusterCheck::Ratio; break;
+    case AnalyticalMode::WoCoarseMagnitude: c.coarse = false, c.cluster_check.check = ClusterCheck::Magnitude; break;
+    case AnalyticalMode::WoCoarseHybrid: c.coarse = false, c.cluster_check.check = ClusterCheck::Hybrid; break;
+    case AnalyticalMode::Improved: break;
   }
+  if (mode != AnalyticalMode::Improved) {
+    authors_parameters(c);
+    return c;
+  }
+  c.cluster_check.check = ClusterCheck::Hybrid;
+  c.shape_classifier = true;
+  c.plane_to_densest_layer = true;
+  c.ransac.iterations = 200;
+  c.ransac.score_sample = 2000;
+  // Every second row of the range image (see row_step): an OS1-128's image becomes a square
+  // grid of 0.7 deg, and every stage does half the work. The values below were searched for it
+  // (`trussseg tune`, docs in README "Analytical segmentation") on 40 ortho-test + 40
+  // crossed-test scans of their own seed (77), never on the test sets, and rounded.
+  c.row_step = 2;
+  c.voxel_leaf = 0.15f;
+  c.ransac.distance_threshold = 0.49f;
+  // The whole 5 x 5 window of the square grid, 8 nearest of them: a bar face seen a few pixels
+  // wide still gets a neighbourhood of its own.
+  c.normals.k = 8;
+  c.normals.window = 2;
+  c.normals.window_candidates = 0;
+  c.normals.max_distance = 0.85f;
+  // Small regions and a loose angle let short bar stubs at nodes form regions of their own.
+  c.region_growing.smoothness_deg = 15.6f;
+  c.region_growing.curvature_threshold = 0.055f;
+  c.region_growing.min_cluster_size = 6;
+  c.bar_max_width = 0.455f;
+  c.support_min_width = 0.45f;
+  // Broad planar regions off the support plane that fill less than 95 % of their rectangle are
+  // lattice faces (one fills about a quarter), not walls or plates.
+  c.support_min_fill = 0.95f;
+  c.planarity_max = 0.061f;
+  c.coplanar_tolerance = 0.095f;
+  c.linear_max = 0.05f;
+  c.vote_rounds = 3;
+  // The regions and the clutter components already decide what is structure; the density
+  // filter is left to drop isolated returns (no other structure point within 0.31 m).
+  c.density_filter.radius = 0.31f;
+  c.density_filter.min_neighbours = 1;
   return c;
 }
 
@@ -117,8 +149,8 @@ void validate(const AnalyticalConfig& c) {
     if (!(v > 0) || !std::isfinite(v)) fail(key, "must be a positive number");
   };
   bool known = false;
-  for (const auto& n : analytical_mode_names()) known = known || n == c.mode;
-  if (!known) fail("mode", "unknown analytical mode '" + c.mode + "'");
+  for (AnalyticalMode m : kModes) known = known || m == c.mode;
+  if (!known) fail("mode", "unknown analytical mode " + std::to_string(int(c.mode)));
   if (c.row_step < 1 || c.row_step > 8) fail("row_step", "must be in [1, 8]");
   // Lengths that size hash-grid cells have a floor of 1 mm: below it every point of a scan falls
   // into one (clamped) cell and the method degenerates.
@@ -126,28 +158,29 @@ void validate(const AnalyticalConfig& c) {
     if (!(v >= 1e-3f && v <= hi)) fail(key, "must be in [0.001, " + std::to_string(int(hi)) + "] m");
   };
   length(c.voxel_leaf, "voxel_leaf", 100.0f);
-  positive(c.ransac_threshold, "ransac_threshold");
-  if (c.ransac_iterations < 1 || c.ransac_iterations > 10000000) fail("ransac_iterations", "must be in [1, 1e7]");
-  if (c.ransac_score_sample < 0) fail("ransac_score_sample", "must be >= 0");
-  if (c.normals_k < 3 || c.normals_k > 1024) fail("normals_k", "must be in [3, 1024]");
-  if (c.normals_window < 1 || c.normals_window > 64) fail("normals_window", "must be in [1, 64]");
-  if (c.normals_window_candidates < 0) fail("normals_window_candidates", "must be >= 0 (0 = whole window)");
+  positive(c.ransac.distance_threshold, "ransac_threshold");
+  if (c.ransac.iterations < 1 || c.ransac.iterations > 10000000) fail("ransac_iterations", "must be in [1, 1e7]");
+  if (c.ransac.score_sample < 0) fail("ransac_score_sample", "must be >= 0");
+  if (c.normals.k < 3 || c.normals.k > 1024) fail("normals_k", "must be in [3, 1024]");
+  if (c.normals.window < 1 || c.normals.window > 64) fail("normals_window", "must be in [1, 64]");
+  if (c.normals.window_candidates < 0) fail("normals_window_candidates", "must be >= 0 (0 = whole window)");
   if (c.rg_k != 0 && (c.rg_k < 3 || c.rg_k > 1024)) fail("rg_k", "must be 0 (the normals' lists) or in [3, 1024]");
-  positive(c.normals_max_distance, "normals_max_distance");
-  if (!(c.rg_smoothness_deg >= 0 && c.rg_smoothness_deg <= 180)) fail("rg_smoothness_deg", "must be in [0, 180]");
-  if (!(c.rg_curvature_threshold >= 0) || !std::isfinite(c.rg_curvature_threshold))
+  positive(c.normals.max_distance, "normals_max_distance");
+  if (!(c.region_growing.smoothness_deg >= 0 && c.region_growing.smoothness_deg <= 180)) fail("rg_smoothness_deg", "must be in [0, 180]");
+  if (!(c.region_growing.curvature_threshold >= 0) || !std::isfinite(c.region_growing.curvature_threshold))
     fail("rg_curvature_threshold", "must be >= 0");
-  if (c.rg_min_cluster_size < 1) fail("rg_min_cluster_size", "must be >= 1");
-  if (c.rg_max_cluster_size < c.rg_min_cluster_size) fail("rg_max_cluster_size", "must be >= rg_min_cluster_size");
-  if (c.cluster_check != "ratio" && c.cluster_check != "magnitude" && c.cluster_check != "hybrid")
-    fail("cluster_check", "must be ratio, magnitude or hybrid, got '" + c.cluster_check + "'");
-  positive(c.ratio_threshold, "ratio_threshold");
-  positive(c.magnitude_threshold, "magnitude_threshold");
-  length(c.density_radius, "density_radius", 1000.0f);
-  if (c.density_min_neighbours < 0 || c.density_min_neighbours > 10000) fail("density_min_neighbours", "must be in [0, 10000]");
-  if (!(c.density_reference_range >= 0) || !std::isfinite(c.density_reference_range))
+  if (c.region_growing.min_cluster_size < 1) fail("rg_min_cluster_size", "must be >= 1");
+  if (c.region_growing.max_cluster_size < c.region_growing.min_cluster_size) fail("rg_max_cluster_size", "must be >= rg_min_cluster_size");
+  const ClusterCheck check = c.cluster_check.check;
+  if (check != ClusterCheck::Ratio && check != ClusterCheck::Magnitude && check != ClusterCheck::Hybrid)
+    fail("cluster_check", "must be ratio, magnitude or hybrid, got " + std::to_string(int(check)));
+  positive(c.cluster_check.max_ratio, "ratio_threshold");
+  positive(c.cluster_check.max_extent, "magnitude_threshold");
+  length(c.density_filter.radius, "density_radius", 1000.0f);
+  if (c.density_filter.min_neighbours < 0 || c.density_filter.min_neighbours > 10000) fail("density_min_neighbours", "must be in [0, 10000]");
+  if (!(c.density_filter.reference_range >= 0) || !std::isfinite(c.density_filter.reference_range))
     fail("density_reference_range", "must be >= 0");
-  if (c.density_min_floor < 0) fail("density_min_floor", "must be >= 0");
+  if (c.density_filter.min_floor < 0) fail("density_min_floor", "must be >= 0");
   positive(c.bar_max_width, "bar_max_width");
   positive(c.support_min_width, "support_min_width");
   positive(c.planarity_max, "planarity_max");
@@ -155,6 +188,70 @@ void validate(const AnalyticalConfig& c) {
   if (!(c.linear_max >= 0 && c.linear_max < 1)) fail("linear_max", "must be in [0, 1)");
   if (!(c.coplanar_tolerance >= 0) || !std::isfinite(c.coplanar_tolerance)) fail("coplanar_tolerance", "must be >= 0");
   if (c.vote_rounds < 0 || c.vote_rounds > 100) fail("vote_rounds", "must be in [0, 100]");
+}
+
+
+// A reference to one (possibly nested) field: a captureless lambda, made a plain function pointer.
+#define FIELD(member) +[](AnalyticalConfig& c) -> auto& { return c.member; }
+
+// One row per YAML key, the flat names users' files have always used; the YAML parser and dump
+// (config/analytical_config_yaml.cpp) and `tune` all come from here.
+const std::vector<AnalyticalConfigField>& analytical_config_fields() {
+  static const std::vector<AnalyticalConfigField> f = {
+      {"coarse", FIELD(coarse), "run the coarse step (voxel grid + RANSAC support plane)"},
+      {"fine", FIELD(fine), "run the fine step (region growing + region test)"},
+      {"density", FIELD(density), "run the density filter on the structure points"},
+      {"row_step", FIELD(row_step), "organized input: segment every row_step-th row, the rest from their nearest segmented pixel (1 = all)"},
+      {"voxel_leaf", FIELD(voxel_leaf), "voxel side of the RANSAC input (m); paper modes 0.15"},
+      {"ransac_threshold", FIELD(ransac.distance_threshold), "plane inlier distance = ground slab half-thickness (m); paper modes 0.8"},
+      {"ransac_iterations", FIELD(ransac.iterations), "RANSAC hypotheses (fixed count)"},
+      {"ransac_seed", FIELD(ransac.seed), "RANSAC sampler seed"},
+      {"ransac_score_sample", FIELD(ransac.score_sample), "score hypotheses on at most this many voxels (0 = all)"},
+      {"ransac_refine", FIELD(ransac.refine), "least-squares refit on the inliers"},
+      {"plane_to_densest_layer", FIELD(plane_to_densest_layer), "improved: move the plane onto the densest layer of the slab"},
+      {"normals_k", FIELD(normals.k), "neighbours (point included) for normals, and for region growing unless rg_k"},
+      {"normals_window", FIELD(normals.window), "organized input: half-size of the neighbour window (pixels)"},
+      {"normals_max_distance", FIELD(normals.max_distance), "organized input: farthest window neighbour (m)"},
+      {"normals_window_candidates", FIELD(normals.window_candidates),
+       "organized input: search only this many angularly nearest window pixels (0 = whole window)"},
+      {"normals_whole_cloud", FIELD(normals_whole_cloud),
+       "normals from neighbourhoods over every point, not only the fine step's domain (authors' code)"},
+      {"rg_k", FIELD(rg_k), "region growing neighbours (point included) within the domain; 0 = the normals' lists"},
+      {"rg_seed_normal", FIELD(region_growing.compare_with_seed),
+       "region growing compares with the region's seed normal (PCL smooth mode off, authors' code)"},
+      {"rg_smoothness_deg", FIELD(region_growing.smoothness_deg), "max angle between neighbouring normals in a region (deg)"},
+      {"rg_curvature_threshold", FIELD(region_growing.curvature_threshold), "curvature above which a point does not propagate"},
+      {"rg_min_cluster_size", FIELD(region_growing.min_cluster_size), "smaller regions are dropped (points)"},
+      {"rg_max_cluster_size", FIELD(region_growing.max_cluster_size), "larger regions are dropped (points)"},
+      {"cluster_check", FIELD(cluster_check.check), "region test: ratio | magnitude | hybrid"},
+      {"ratio_threshold", FIELD(cluster_check.max_ratio), "accept a region if lambda1/lambda2 <= this; paper modes 0.3 (wocoarse 0.075)"},
+      {"magnitude_threshold", FIELD(cluster_check.max_extent), "accept a region if its main-axis extent < this (m); paper modes 1.4 (wocoarse 2)"},
+      {"density_radius", FIELD(density_filter.radius), "density filter radius (m); paper modes 0.25"},
+      {"density_min_neighbours", FIELD(density_filter.min_neighbours), "other structure points (any, density_count_all) needed in the radius; paper modes 10"},
+      {"density_reference_range", FIELD(density_filter.reference_range),
+       "range-aware density: required count falls as (ref/range)^2 beyond this range (m); 0 = fixed"},
+      {"density_min_floor", FIELD(density_filter.min_floor), "lowest required count far away (range-aware only)"},
+      {"density_count_all", FIELD(density_filter.count_all),
+       "density filter counts every point in the radius, not only structure points (authors' code)"},
+      {"shape_classifier", FIELD(shape_classifier), "improved: classify regions by shape instead of the coarse slab"},
+      {"bar_max_width", FIELD(bar_max_width), "improved: widest bar face (m)"},
+      {"support_min_width", FIELD(support_min_width), "improved: narrowest support surface (m)"},
+      {"support_min_fill", FIELD(support_min_fill), "improved: min filled fraction of a support surface's rectangle (0 = off)"},
+      {"planarity_max", FIELD(planarity_max), "improved: max out-of-plane spread of a bar face (m)"},
+      {"vote_rounds", FIELD(vote_rounds), "improved: label propagation rounds for points outside any region"},
+      {"linear_max", FIELD(linear_max), "improved: neighbourhoods with lambda1/lambda2 below this give no normal"},
+      {"component_filter", FIELD(component_filter), "improved: drop connected groups dominated by non-bar regions (trees)"},
+      {"coplanar_tolerance", FIELD(coplanar_tolerance),
+       "improved: regions parallel to and within this distance of the support plane are support (m)"},
+  };
+  return f;
+}
+#undef FIELD
+
+const AnalyticalConfigField* find_analytical_config_field(std::string_view key) {
+  for (const auto& f : analytical_config_fields())
+    if (key == f.key) return &f;
+  return nullptr;
 }
 
 }  // namespace trussseg

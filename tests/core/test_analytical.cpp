@@ -39,7 +39,7 @@ double iou(const std::vector<std::uint8_t>& pred, const std::vector<std::int8_t>
 TEST(Analytical, CoarseSplitOfPlaneWithVerticalBars) {
   tt::Scan scan = tt::cast(bars_on_ground(), 512, 128, 45.0f, 0.005f);
   AnalyticalSegmenter seg(analytical_config_for_mode("wofine"));
-  const float slab = seg.config().ransac_threshold;  // the authors' 0.8 m
+  const float slab = seg.config().ransac.distance_threshold;  // the authors' 0.8 m
   AnalyticalResult r = seg.segment(scan.points, scan.width, scan.height);
   ASSERT_TRUE(r.plane_found);
   EXPECT_GT(r.plane.z(), 0.999f);
@@ -197,7 +197,7 @@ TEST(Analytical, RowStepSegmentsEveryNthRowAndGivesTheRestANeighboursDecision) {
       }
       // An odd row's decision is that of its nearest even-row pixel (rows above and below, this
       // column and the two beside it) within normals_max_distance, or the coarse one if none is.
-      float best = second.normals_max_distance * second.normals_max_distance;
+      float best = second.normals.max_distance * second.normals.max_distance;
       int want = -1;
       for (int er : {row - 1, row + 1}) {
         if (er >= scan.height) continue;
@@ -251,8 +251,8 @@ TEST(Analytical, EveryModeGivesTheRulesOutcomeOnDegenerateClouds) {
         if (!cloud[i].allFinite() || !c.coarse || cases[k].plane) continue;  // background, ground
         int others = 0;
         for (std::size_t j = 0; j < cloud.size(); ++j)
-          others += j != i && cloud[j].allFinite() && (cloud[j] - cloud[i]).norm() <= c.density_radius;
-        want[i] = !c.density || others >= c.density_min_neighbours;
+          others += j != i && cloud[j].allFinite() && (cloud[j] - cloud[i]).norm() <= c.density_filter.radius;
+        want[i] = !c.density || others >= c.density_filter.min_neighbours;
       }
       for (int layout = 0; layout < 2; ++layout) {
         const std::uint32_t w = layout && cloud.size() == 64 ? 8 : 0, h = w ? 8 : 0;
@@ -287,9 +287,12 @@ TEST(Analytical, LayoutsThatDoNotMatchThePointsAreUnorganized) {
 
 TEST(Analytical, InvalidConfigThrows) {
   AnalyticalConfig c;
-  c.density_radius = -1;
+  c.density_filter.radius = -1;
   EXPECT_THROW(AnalyticalSegmenter{c}, InputError);
   c = {};
-  c.mode = "unknown";
+  c.mode = AnalyticalMode(200);  // a value outside the enumerators (only by a cast)
+  EXPECT_THROW(AnalyticalSegmenter{c}, InputError);
+  c = {};
+  c.cluster_check.check = ClusterCheck(7);
   EXPECT_THROW(AnalyticalSegmenter{c}, InputError);
 }

@@ -24,51 +24,53 @@ TEST(AnalyticalConfig, PresetsMatchTheAuthorsImplementation) {
   for (const auto& m : names) EXPECT_NO_THROW(validate(analytical_config_for_mode(m))) << m;
   auto h = analytical_config_for_mode("hybrid");
   EXPECT_TRUE(h.coarse && h.fine && h.density);
-  EXPECT_EQ(h.cluster_check, "hybrid");
+  EXPECT_EQ(h.cluster_check.check, ClusterCheck::Hybrid);
   // config/config.yaml of github.com/Urwik/rs_seg_methods (analytical_rs_seg) and the values its
   // code fixes (docs/peer-rs-seg.md).
   EXPECT_FLOAT_EQ(h.voxel_leaf, 0.15f);
-  EXPECT_FLOAT_EQ(h.ransac_threshold, 0.8f);
-  EXPECT_EQ(h.normals_k, 30);
+  EXPECT_FLOAT_EQ(h.ransac.distance_threshold, 0.8f);
+  EXPECT_EQ(h.normals.k, 30);
   EXPECT_TRUE(h.normals_whole_cloud);
   EXPECT_EQ(h.rg_k, 20);
-  EXPECT_TRUE(h.rg_seed_normal);
-  EXPECT_FLOAT_EQ(h.rg_smoothness_deg, 25.0f);
-  EXPECT_EQ(h.rg_min_cluster_size, 15);
-  EXPECT_FLOAT_EQ(h.ratio_threshold, 0.3f);
-  EXPECT_FLOAT_EQ(h.magnitude_threshold, 1.4f);
-  EXPECT_FLOAT_EQ(h.density_radius, 0.25f);
-  EXPECT_EQ(h.density_min_neighbours, 10);
-  EXPECT_TRUE(h.density_count_all);
+  EXPECT_TRUE(h.region_growing.compare_with_seed);
+  EXPECT_FLOAT_EQ(h.region_growing.smoothness_deg, 25.0f);
+  EXPECT_EQ(h.region_growing.min_cluster_size, 15);
+  EXPECT_FLOAT_EQ(h.cluster_check.max_ratio, 0.3f);
+  EXPECT_FLOAT_EQ(h.cluster_check.max_extent, 1.4f);
+  EXPECT_FLOAT_EQ(h.density_filter.radius, 0.25f);
+  EXPECT_EQ(h.density_filter.min_neighbours, 10);
+  EXPECT_TRUE(h.density_filter.count_all);
   EXPECT_FALSE(h.shape_classifier);
   EXPECT_FALSE(analytical_config_for_mode("wofine").fine);
   auto w = analytical_config_for_mode("wocoarse_magnitude");
   EXPECT_FALSE(w.coarse);
-  EXPECT_EQ(w.cluster_check, "magnitude");
+  EXPECT_EQ(w.cluster_check.check, ClusterCheck::Magnitude);
   EXPECT_EQ(w.rg_k, 10);
-  EXPECT_FLOAT_EQ(w.rg_smoothness_deg, 10.0f);
-  EXPECT_EQ(w.rg_min_cluster_size, 50);
-  EXPECT_EQ(w.rg_max_cluster_size, 25000);
-  EXPECT_FLOAT_EQ(w.ratio_threshold, 0.15f / 2.0f);  // NODE_WIDTH / NODE_LENGTH
-  EXPECT_FLOAT_EQ(w.magnitude_threshold, 2.0f);      // NODE_LENGTH
+  EXPECT_FLOAT_EQ(w.region_growing.smoothness_deg, 10.0f);
+  EXPECT_EQ(w.region_growing.min_cluster_size, 50);
+  EXPECT_EQ(w.region_growing.max_cluster_size, 25000);
+  EXPECT_FLOAT_EQ(w.cluster_check.max_ratio, 0.15f / 2.0f);  // NODE_WIDTH / NODE_LENGTH
+  EXPECT_FLOAT_EQ(w.cluster_check.max_extent, 2.0f);      // NODE_LENGTH
   // The improved mode keeps its own values.
   const auto imp = analytical_config_for_mode("improved");
-  EXPECT_FALSE(imp.normals_whole_cloud || imp.rg_seed_normal || imp.density_count_all);
+  EXPECT_FALSE(imp.normals_whole_cloud || imp.region_growing.compare_with_seed || imp.density_filter.count_all);
   EXPECT_EQ(imp.rg_k, 0);
-  EXPECT_EQ(AnalyticalConfig{}.mode, "improved");
+  EXPECT_EQ(AnalyticalConfig{}.mode, AnalyticalMode::Improved);
+  EXPECT_EQ(analytical_config_for_mode("wocoarse_ratio").mode, AnalyticalMode::WoCoarseRatio);
+  for (const auto& m : names) EXPECT_EQ(to_string(parse_analytical_mode(m)), m);
   EXPECT_THROW(analytical_config_for_mode("fancy"), InputError);
 }
 
 TEST(AnalyticalConfig, YamlRoundTripAndOverrides) {
   for (const auto& m : analytical_mode_names()) {
     AnalyticalConfig c = analytical_config_for_mode(m);
-    c.density_radius = 0.3f;
-    c.ransac_seed = 123456789012345ull;
+    c.density_filter.radius = 0.3f;
+    c.ransac.seed = 123456789012345ull;
     EXPECT_EQ(parse_analytical_config(to_yaml(c), "rt"), c) << m;
   }
   AnalyticalConfig c = parse_analytical_config("mode: ratio\nratio_threshold: 0.2\ndensity: false\n", "x");
-  EXPECT_EQ(c.mode, "ratio");
-  EXPECT_FLOAT_EQ(c.ratio_threshold, 0.2f);
+  EXPECT_EQ(c.mode, AnalyticalMode::Ratio);
+  EXPECT_FLOAT_EQ(c.cluster_check.max_ratio, 0.2f);
   EXPECT_FALSE(c.density);
   EXPECT_EQ(parse_analytical_config("", "empty"), analytical_config_for_mode("improved"));
 }
@@ -76,7 +78,7 @@ TEST(AnalyticalConfig, YamlRoundTripAndOverrides) {
 TEST(AnalyticalConfig, ModeArgumentReplacesTheFilesMode) {
   // the CLI's --mode with --config: that preset is the base, the file's other keys override it
   AnalyticalConfig want = analytical_config_for_mode("wofine");
-  want.density_radius = 0.3f;
+  want.density_filter.radius = 0.3f;
   EXPECT_EQ(parse_analytical_config("mode: hybrid\ndensity_radius: 0.3\n", "x", "wofine"), want);
   EXPECT_EQ(parse_analytical_config("density_radius: 0.3\n", "x", "wofine"), want);
   EXPECT_EQ(parse_analytical_config("", "empty", "ratio"), analytical_config_for_mode("ratio"));
@@ -91,13 +93,14 @@ TEST(AnalyticalConfig, InvalidConfigsNameFileAndKey) {
   EXPECT_NE(error_of("density_radius: -0.25\n").find("density_radius"), std::string::npos);
   EXPECT_NE(error_of("ratio_threshold: 0\n").find("ratio_threshold"), std::string::npos);
   EXPECT_NE(error_of("normals_k: ten\n").find("normals_k"), std::string::npos);
-  EXPECT_NE(error_of("cluster_check: both\n").find("cluster_check"), std::string::npos);
+  EXPECT_EQ(error_of("cluster_check: both\n"), "cfg.yaml: key 'cluster_check': must be ratio, magnitude or hybrid, got 'both'");
+  EXPECT_EQ(parse_analytical_config("cluster_check: ratio\n", "x").cluster_check.check, ClusterCheck::Ratio);
   EXPECT_NE(error_of("[1, 2]\n").find("cfg.yaml"), std::string::npos);
   EXPECT_NE(error_of("a: [\n").find("cfg.yaml"), std::string::npos);
   EXPECT_NE(error_of("ransac_threshold: .nan\n").find("ransac_threshold"), std::string::npos);
   EXPECT_NE(error_of("row_step: 0\n").find("row_step"), std::string::npos);
   AnalyticalConfig bad;
-  bad.normals_max_distance = -1;
+  bad.normals.max_distance = -1;
   EXPECT_THROW(validate(bad), InputError);
   EXPECT_THROW(load_analytical_config("/nonexistent/x.yaml"), InputError);
 }
@@ -112,7 +115,7 @@ TEST(AnalyticalConfig, CommittedPresetFilesMatchThePresets) {
   EXPECT_EQ(load_analytical_config(dir / "default.yaml"), analytical_config_for_mode("improved"));
   // The every-row variant of improved: a config file over the preset, loadable as it is.
   const AnalyticalConfig every_row = load_analytical_config(dir / "improved-every-row.yaml");
-  EXPECT_EQ(every_row.mode, "improved");
+  EXPECT_EQ(every_row.mode, AnalyticalMode::Improved);
   EXPECT_EQ(every_row.row_step, 1);
   EXPECT_EQ(analytical_config_for_mode("improved").row_step, 2);
 }

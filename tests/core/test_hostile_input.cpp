@@ -176,7 +176,7 @@ TEST(HostileInput, HugeCoordinatesAreRefusedAndGridsNeverOverflow) {
 
 TEST(HostileInput, TinyGridLengthsAreRefused) {
   AnalyticalConfig c = analytical_config_for_mode("improved");
-  c.density_radius = 1e-30f;
+  c.density_filter.radius = 1e-30f;
   EXPECT_NE(error_of([&] { validate(c); }).find("density_radius"), std::string::npos);
   c = analytical_config_for_mode("improved");
   c.voxel_leaf = 1e-30f;

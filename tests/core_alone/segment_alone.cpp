@@ -30,7 +30,7 @@ int main() {
   const bool plane = r.plane_found && std::abs(r.plane.z()) > 0.99f && std::abs(r.plane[3]) < 0.05f;
   std::size_t above = 0, above_found = 0, ground_called = 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
-    if (truth[i] == 1 && points[i].z() > segmenter.config().ransac_threshold + 0.1f) ++above, above_found += r.pred[i];
+    if (truth[i] == 1 && points[i].z() > segmenter.config().ransac.distance_threshold + 0.1f) ++above, above_found += r.pred[i];
     if (truth[i] == 0) ground_called += r.pred[i];
   }
   std::printf("plane %d (%.3f %.3f %.3f %.3f), bar above the slab %zu/%zu, ground called structure %zu, IoU %.3f\n",

@@ -1,20 +1,46 @@
 #pragma once
 // Every parameter of the analytical segmenter (paper §5), with the paper's presets (Table 3) and
-// the project's improved mode. One YAML key per field, same name; configs/analytical/<mode>.yaml
+// the project's improved mode. The stages' own configs are embedded (ransac, normals,
+// region_growing, cluster_check, density_filter): the segmenter hands them on as they are. Every
+// tunable field has one YAML key (analytical_config_fields() below; the flat names users' files
+// have always used, e.g. ransac_threshold for ransac.distance_threshold); configs/analytical/<mode>.yaml
 // holds each preset and default.yaml documents every key (YAML: config/analytical_config_yaml.hpp).
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <variant>
 #include <vector>
+
+#include "trussseg/seg/cluster_checks.hpp"
+#include "trussseg/seg/density_filter.hpp"
+#include "trussseg/seg/normals.hpp"
+#include "trussseg/seg/ransac_plane.hpp"
+#include "trussseg/seg/region_growing.hpp"
 
 namespace trussseg {
 
+/// The presets: the paper's seven (Table 3) and the project's improved mode. Parsed from their
+/// names once, at the edge (YAML, CLI, Python, ROS), never by the segmenter.
+enum class AnalyticalMode : std::uint8_t {
+  Ratio,
+  Magnitude,
+  Hybrid,
+  WoFine,
+  WoCoarseRatio,
+  WoCoarseMagnitude,
+  WoCoarseHybrid,
+  Improved,
+};
+/// "ratio", "wocoarse_hybrid", "improved", ...
+const char* to_string(AnalyticalMode mode);
+/// InputError "mode: unknown analytical mode 'x' (expected one of ...)" if the name is not a preset.
+AnalyticalMode parse_analytical_mode(std::string_view name);
+
 struct AnalyticalConfig {
-  /// Preset this config was built from: ratio, magnitude, hybrid, wofine, wocoarse_ratio,
-  /// wocoarse_magnitude, wocoarse_hybrid (paper, Table 3) or improved (default). Only a name: the
-  /// segmenter reads the fields below, so changing `mode` alone changes nothing; to switch
-  /// presets, start from analytical_config_for_mode(name) (or a YAML `mode:` key, which does that).
-  std::string mode = "improved";
+  /// Preset this config was built from (default improved). Only a name: the segmenter reads the
+  /// fields below, so changing `mode` alone changes nothing; to switch presets, start from
+  /// analytical_config_for_mode(mode) (or a YAML `mode:` key, which does that).
+  AnalyticalMode mode = AnalyticalMode::Improved;
 
   // ---- stages
   bool coarse = true;   ///< voxel grid + RANSAC support plane; points off the plane are structure
@@ -31,51 +57,51 @@ struct AnalyticalConfig {
   // "Paper modes" below: the values of the authors' implementation (analytical_config.cpp,
   // docs/peer-rs-seg.md); the defaults here are those of the paper's derivation that the project
   // used before (ratio = bar width / slab, magnitude = slab), kept for configs that name no mode.
-  float voxel_leaf = 0.1f;         ///< voxel side for the RANSAC input (m). Paper modes: 0.15
-  float ransac_threshold = 0.5f;   ///< inlier distance to the plane and ground slab half-thickness (m). Paper modes: 0.8
-  int ransac_iterations = 1000;    ///< hypotheses (fixed count for repeatable cost)
-  std::uint64_t ransac_seed = 42;  ///< sampler seed: same seed, same plane
-  int ransac_score_sample = 0;     ///< score hypotheses on at most this many voxels (0 = all)
-  bool ransac_refine = true;       ///< least-squares refit on the inliers (PCL optimize coefficients)
+  float voxel_leaf = 0.1f;  ///< voxel side for the RANSAC input (m). Paper modes: 0.15
+  /// The support plane (ransac_plane.hpp). YAML keys: ransac_threshold = distance_threshold
+  /// (inlier distance, and the ground slab's half-thickness; default 0.5 m, paper modes 0.8),
+  /// ransac_iterations (1000), ransac_seed (42), ransac_score_sample (0 = all voxels), ransac_refine.
+  RansacPlaneConfig ransac;
   /// Then move the plane onto the densest layer of the slab (ransac_plane.hpp: undoes the drift of
   /// the consensus plane towards the structure). Improved mode only; the paper has no such step.
   bool plane_to_densest_layer = false;
 
   // ---- fine step: normals and region growing
-  int normals_k = 10;                ///< neighbours for normals and region growing (point included)
-  int normals_window = 3;            ///< organized input: half-size of the pixel window (pixels)
-  float normals_max_distance = 0.5f; ///< organized input: farthest window neighbour (m)
-  /// Organized input: search only this many angularly nearest pixels of the window (0 = the whole
-  /// window, as the paper's exact k nearest); see RangeImageWindow::max_candidates.
-  int normals_window_candidates = 0;
+  /// Normals' neighbourhoods (normals.hpp). YAML keys: normals_k = k (neighbours for normals and
+  /// region growing, point included; 10), normals_window = window (organized input: half-size of
+  /// the pixel window; 3), normals_max_distance = max_distance (organized: farthest window
+  /// neighbour, 0.5 m), normals_window_candidates = window_candidates (organized: search only this
+  /// many angularly nearest pixels of the window; 0 = the whole window, as the paper's exact k
+  /// nearest). viewpoint and wrap_columns keep their defaults (sensor at the origin, 360 deg scans).
+  NormalsConfig normals;
   /// Normals from neighbourhoods over every point, not only over the fine step's domain (the
   /// coarse ground): the paper authors' code estimates PCL normals on the whole cloud, so a ground
   /// point next to a bar foot gets a normal tilted by the bar. Region growing stays in the domain.
   bool normals_whole_cloud = false;
   /// Neighbours (point included) for region growing, searched within the domain; 0 = the normals'
-  /// lists (normals_k). The authors' code: 20 with the coarse step, 10 without (normals 30).
+  /// lists (normals.k). The authors' code: 20 with the coarse step, 10 without (normals 30).
   int rg_k = 0;
-  /// Region growing tests each candidate's normal against the region's seed normal, not against
-  /// the point it grows from (PCL smooth mode off, as in the authors' code).
-  bool rg_seed_normal = false;
-  float rg_smoothness_deg = 5.0f;    ///< max normal angle between neighbours in a region (deg)
-  float rg_curvature_threshold = 0.05f;  ///< points above this curvature join but do not propagate
-  int rg_min_cluster_size = 10;      ///< smaller regions are dropped (points)
-  int rg_max_cluster_size = 1000000; ///< larger regions are dropped (points)
+  /// Region growing (region_growing.hpp). YAML keys: rg_seed_normal = compare_with_seed (test each
+  /// candidate against the region's seed normal: PCL smooth mode off, the authors' code),
+  /// rg_smoothness_deg (5 deg), rg_curvature_threshold (0.05: above it points join but do not
+  /// propagate), rg_min_cluster_size (10), rg_max_cluster_size (1000000): regions outside are dropped.
+  RegionGrowingConfig region_growing;
 
   // ---- fine step: region test
-  std::string cluster_check = "hybrid";  ///< ratio | magnitude | hybrid
-  float ratio_threshold = 0.3f;          ///< accept if λ1/λ2 <= this. Paper modes: 0.3 (wocoarse 0.075)
-  float magnitude_threshold = 0.5f;      ///< accept if main-axis extent < this (m). Paper modes: 1.4 (wocoarse 2)
+  /// cluster_checks.hpp. YAML keys: cluster_check = check (ratio | magnitude | hybrid),
+  /// ratio_threshold = max_ratio (accept if λ1/λ2 <= this; 0.3, paper modes 0.3, wocoarse 0.075),
+  /// magnitude_threshold = max_extent (accept if main-axis extent < this; 0.5 m, paper modes 1.4,
+  /// wocoarse 2).
+  ClusterCheckConfig cluster_check;
 
   // ---- density filter
-  float density_radius = 0.25f;        ///< (m). Paper modes: 0.25
-  int density_min_neighbours = 10;     ///< other structure points (any points, density_count_all) needed within the radius. Paper modes: 10
-  float density_reference_range = 0;   ///< range-aware threshold beyond this range (m); 0 = fixed (paper)
-  int density_min_floor = 2;           ///< lowest required count far away (range-aware only)
-  /// Count every point within the radius, ground included, not only structure points (PCL's
-  /// RadiusOutlierRemoval searches the whole cloud: the authors' code).
-  bool density_count_all = false;
+  /// density_filter.hpp. YAML keys: density_radius = radius (0.25 m), density_min_neighbours =
+  /// min_neighbours (other structure points, any points with count_all, needed within the radius;
+  /// 10), density_reference_range = reference_range (range-aware threshold beyond this range; 0 =
+  /// fixed, the paper), density_min_floor = min_floor (lowest count far away, range-aware only; 2),
+  /// density_count_all = count_all (count every point, ground included: PCL's
+  /// RadiusOutlierRemoval, the authors' code). The sensor stays at the origin.
+  DensityFilterConfig density_filter;
 
   // ---- improved mode (see analytical.hpp for the reasoning)
   /// Decide per region instead of per coarse slab: bar-like regions are structure wherever they
@@ -107,9 +133,26 @@ struct AnalyticalConfig {
 /// The presets, paper order first: ratio, magnitude, hybrid, wofine, wocoarse_ratio,
 /// wocoarse_magnitude, wocoarse_hybrid, improved.
 std::vector<std::string> analytical_mode_names();
-/// Paper defaults for the seven paper modes; the tuned improved mode. InputError if unknown.
+/// Paper defaults for the seven paper modes; the tuned improved mode.
+AnalyticalConfig analytical_config_for_mode(AnalyticalMode mode);
+/// The same by name (parse_analytical_mode): InputError if unknown.
 AnalyticalConfig analytical_config_for_mode(std::string_view mode);
 /// InputError naming the key of the first nonsense value.
 void validate(const AnalyticalConfig& config);
+
+/// One tunable field of AnalyticalConfig under its key (the YAML key, `tune --parameters`): a
+/// reference to the field in a given config, and one line of documentation. One table serves the
+/// YAML parser and dump and `tune`, so that a new field needs one row, not three edits.
+struct AnalyticalConfigField {
+  template <class T>
+  using Ref = T& (*)(AnalyticalConfig&);
+  const char* key;
+  std::variant<Ref<bool>, Ref<int>, Ref<float>, Ref<std::uint64_t>, Ref<ClusterCheck>> ref;
+  const char* doc;
+};
+/// Every field but `mode`, in the order of configs/analytical/default.yaml.
+const std::vector<AnalyticalConfigField>& analytical_config_fields();
+/// The row of `key`, nullptr if there is none.
+const AnalyticalConfigField* find_analytical_config_field(std::string_view key);
 
 }  // namespace trussseg

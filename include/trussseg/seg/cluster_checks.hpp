@@ -23,6 +23,8 @@ struct ClusterCheckConfig {
   ClusterCheck check = ClusterCheck::Hybrid;
   float max_ratio = 0.3f;   ///< λ1/λ2 threshold (dimensionless). Paper: 0.3 = 0.15 m / 0.5 m.
   float max_extent = 0.5f;  ///< main-axis extent threshold (m). Paper: 0.5 m = the RANSAC threshold.
+
+  bool operator==(const ClusterCheckConfig&) const = default;
 };
 
 struct ClusterReport {

@@ -28,6 +28,8 @@ struct DensityFilterConfig {
   /// RadiusOutlierRemoval does when given indices (it searches the whole input cloud), and so what
   /// the paper authors' code does. A bar foot standing in the ground then keeps its neighbours.
   bool count_all = false;
+
+  bool operator==(const DensityFilterConfig&) const = default;
 };
 
 /// Required neighbour count for a point at range rho.

@@ -25,6 +25,8 @@ struct NormalsConfig {
   int window_candidates = 0;
   /// Normals are flipped to face this point (the sensor; PCL's default viewpoint is the origin).
   Eigen::Vector3f viewpoint = Eigen::Vector3f::Zero();
+
+  bool operator==(const NormalsConfig&) const = default;
 };
 
 struct Normals {

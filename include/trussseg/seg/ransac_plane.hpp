@@ -21,6 +21,8 @@ struct RansacPlaneConfig {
   int score_sample = 0;
   /// Least-squares refit on the inliers of the best hypothesis.
   bool refine = true;
+
+  bool operator==(const RansacPlaneConfig&) const = default;
 };
 
 struct PlaneFit {

@@ -34,6 +34,8 @@ struct RegionGrowingConfig {
   /// reached from: PCL's setSmoothModeFlag(false), which the paper authors' code uses. A region
   /// then cannot bend more than the smoothness angle away from its seed.
   bool compare_with_seed = false;
+
+  bool operator==(const RegionGrowingConfig&) const = default;
 };
 
 struct Regions {
