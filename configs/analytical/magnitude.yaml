@@ -40,3 +40,9 @@ vote_rounds: 2  # improved: label propagation rounds for points outside any regi
 linear_max: 0.05  # improved: neighbourhoods with lambda1/lambda2 below this give no normal
 component_filter: true  # improved: drop connected groups dominated by non-bar regions (trees)
 coplanar_tolerance: 0.05  # improved: regions parallel to and within this distance of the support plane are support (m)
+line_min_rise: 0.5  # improved: a line-like point whose |cos| with the support normal is above this is a bar (0.5: rises > 30 deg)
+parallel_min_cos: 0.906  # improved: a region is parallel to the support plane above this |cos| of the normals (0.906 = cos 25 deg)
+ground_like_slab_factor: 2.0  # improved: parallel regions within this many ransac_threshold of the plane skip the support_min_fill test
+vote_parallel_min_cos: 0.9  # improved: vote: a point lies like the support above this |cos| of its normal with the plane's
+vote_ground_factor: 2.0  # improved: vote: ... and within this many coplanar_tolerance of the plane (then the majority decides)
+fill_cell: 0.3  # improved: cell side of the support_min_fill grid (m)

@@ -33,7 +33,7 @@ RegionKind classify_region(const ClusterReport& r, const AnalyticalConfig& c, co
   const float mid_width = 2.0f * std::sqrt(3.0f * r.eigenvalues[1]);
   const float thickness = std::sqrt(r.eigenvalues[0]);
   if (thickness > c.planarity_max) return RegionKind::Other;
-  if (plane && std::abs(r.normal.dot(plane->head<3>())) > 0.906f &&  // cos 25 deg
+  if (plane && std::abs(r.normal.dot(plane->head<3>())) > c.parallel_min_cos &&
       std::abs(plane_distance(*plane, r.centroid)) < c.coplanar_tolerance)
     return RegionKind::Support;
   if (mid_width >= c.support_min_width) return RegionKind::Support;
@@ -42,11 +42,11 @@ RegionKind classify_region(const ClusterReport& r, const AnalyticalConfig& c, co
 }
 
 /// Fraction of the region's bounding rectangle (in its own plane) covered by its points, on a grid
-/// of 0.3 m cells. A support surface is filled; the coplanar outer faces of a lattice, which region
-/// growing joins at the nodes into one broad region, cover a small fraction (bars 0.15 m wide every
-/// 2 m fill about a quarter of the cells).
-float fill_ratio(std::span<const Eigen::Vector3f> points, std::span<const std::int32_t> members, const ClusterReport& r) {
-  constexpr float cell = 0.3f;
+/// of `cell` (fill_cell, 0.3 m). A support surface is filled; the coplanar outer faces of a
+/// lattice, which region growing joins at the nodes into one broad region, cover a small fraction
+/// (bars 0.15 m wide every 2 m fill about a quarter of the cells).
+float fill_ratio(std::span<const Eigen::Vector3f> points, std::span<const std::int32_t> members, const ClusterReport& r,
+                 float cell) {
   const Eigen::Vector3f e1 = r.main_axis, e2 = r.normal.cross(r.main_axis).normalized();
   std::vector<std::int64_t> keys;
   keys.reserve(members.size());
@@ -57,7 +57,7 @@ float fill_ratio(std::span<const Eigen::Vector3f> points, std::span<const std::i
     u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
     // Through int64: a float -> uint32 conversion of a negative cell index is undefined (clang's
     // UBSan reports it; GCC's does not check float conversions). Clamped, NaN to 0, as cell_index().
-    auto index = [](float x) {
+    auto index = [cell](float x) {
       const float f = std::floor(x / cell);
       return f > -1e15f && f < 1e15f ? std::int64_t(f) : f > 0 ? std::int64_t(1e15) : f < 0 ? -std::int64_t(1e15) : 0;
     };
@@ -210,7 +210,7 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
     }
     lists_cover_all = &domain == &valid;
     // Improved mode: a line-like neighbourhood has no normal. If the line rises out of the support
-    // plane (more than 30 deg) it is a bar seen one pixel wide; lying in the plane it is a far scan
+    // plane (line_min_rise: more than 30 deg) it is a bar seen one pixel wide; lying in the plane it is a far scan
     // ring of the ground, which keeps the coarse decision.
     std::vector<std::int8_t> line_vote(c.shape_classifier ? n : 0, -1);
     if (c.shape_classifier) {
@@ -218,7 +218,7 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
       for (std::size_t i = 0; i < n; ++i) {
         if (spread[i] >= c.linear_max || !std::isfinite(spread[i])) continue;
         normals.normal[i] = Eigen::Vector3f::Constant(nan);
-        if (res.plane_found && std::abs(axis[i].dot(res.plane.head<3>())) > 0.5f) line_vote[i] = 1;
+        if (res.plane_found && std::abs(axis[i].dot(res.plane.head<3>())) > c.line_min_rise) line_vote[i] = 1;
       }
     }
     res.timings.normals_ms = ms_since(t);
@@ -245,10 +245,11 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
         // Broad and planar but sparse: the coplanar faces of a lattice, i.e. bar faces. Not for
         // regions lying like the ground near the support plane: far ground is sparse because the
         // scan rings spread apart, not because it has holes.
-        const bool ground_like = res.plane_found && std::abs(r.normal.dot(res.plane.head<3>())) > 0.906f &&
-                                 std::abs(plane_distance(res.plane, r.centroid)) < 2 * c.ransac.distance_threshold;
+        const bool ground_like =
+            res.plane_found && std::abs(r.normal.dot(res.plane.head<3>())) > c.parallel_min_cos &&
+            std::abs(plane_distance(res.plane, r.centroid)) < c.ground_like_slab_factor * c.ransac.distance_threshold;
         if (kind == RegionKind::Support && !ground_like && c.support_min_fill > 0 &&
-            fill_ratio(points, members, r) < c.support_min_fill)
+            fill_ratio(points, members, r, c.fill_cell) < c.support_min_fill)
           kind = RegionKind::BarFace;
         r.accepted = kind == RegionKind::BarFace;
         r.support = kind == RegionKind::Support;
@@ -283,8 +284,8 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
           // joined neither; otherwise the majority decides.
           const Eigen::Vector3f& ni = normals.normal[i];
           const bool ground_like = res.plane_found && ni.allFinite() &&
-                                   std::abs(ni.dot(res.plane.head<3>())) > 0.9f &&
-                                   std::abs(plane_distance(res.plane, points[i])) < 2 * c.coplanar_tolerance;
+                                   std::abs(ni.dot(res.plane.head<3>())) > c.vote_parallel_min_cos &&
+                                   std::abs(plane_distance(res.plane, points[i])) < c.vote_ground_factor * c.coplanar_tolerance;
           decided.emplace_back(pi, (yes > no || (yes > 0 && !ground_like)) ? 1 : 0);
         }
         pending.resize(still);

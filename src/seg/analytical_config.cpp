@@ -188,6 +188,18 @@ void validate(const AnalyticalConfig& c) {
   if (!(c.linear_max >= 0 && c.linear_max < 1)) fail("linear_max", "must be in [0, 1)");
   if (!(c.coplanar_tolerance >= 0) || !std::isfinite(c.coplanar_tolerance)) fail("coplanar_tolerance", "must be >= 0");
   if (c.vote_rounds < 0 || c.vote_rounds > 100) fail("vote_rounds", "must be in [0, 100]");
+  auto cosine = [&](float v, const char* key) {
+    if (!(v >= 0 && v <= 1)) fail(key, "must be in [0, 1] (a cosine)");
+  };
+  auto factor = [&](float v, const char* key) {
+    if (!(v >= 0) || !std::isfinite(v)) fail(key, "must be >= 0");
+  };
+  cosine(c.line_min_rise, "line_min_rise");
+  cosine(c.parallel_min_cos, "parallel_min_cos");
+  cosine(c.vote_parallel_min_cos, "vote_parallel_min_cos");
+  factor(c.ground_like_slab_factor, "ground_like_slab_factor");
+  factor(c.vote_ground_factor, "vote_ground_factor");
+  length(c.fill_cell, "fill_cell", 100.0f);
 }
 
 
@@ -243,6 +255,17 @@ const std::vector<AnalyticalConfigField>& analytical_config_fields() {
       {"component_filter", FIELD(component_filter), "improved: drop connected groups dominated by non-bar regions (trees)"},
       {"coplanar_tolerance", FIELD(coplanar_tolerance),
        "improved: regions parallel to and within this distance of the support plane are support (m)"},
+      {"line_min_rise", FIELD(line_min_rise),
+       "improved: a line-like point whose |cos| with the support normal is above this is a bar (0.5: rises > 30 deg)"},
+      {"parallel_min_cos", FIELD(parallel_min_cos),
+       "improved: a region is parallel to the support plane above this |cos| of the normals (0.906 = cos 25 deg)"},
+      {"ground_like_slab_factor", FIELD(ground_like_slab_factor),
+       "improved: parallel regions within this many ransac_threshold of the plane skip the support_min_fill test"},
+      {"vote_parallel_min_cos", FIELD(vote_parallel_min_cos),
+       "improved: vote: a point lies like the support above this |cos| of its normal with the plane's"},
+      {"vote_ground_factor", FIELD(vote_ground_factor),
+       "improved: vote: ... and within this many coplanar_tolerance of the plane (then the majority decides)"},
+      {"fill_cell", FIELD(fill_cell), "improved: cell side of the support_min_fill grid (m)"},
   };
   return f;
 }

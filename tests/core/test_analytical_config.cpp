@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "trussseg/core/error.hpp"
@@ -103,6 +104,34 @@ TEST(AnalyticalConfig, InvalidConfigsNameFileAndKey) {
   bad.normals.max_distance = -1;
   EXPECT_THROW(validate(bad), InputError);
   EXPECT_THROW(load_analytical_config("/nonexistent/x.yaml"), InputError);
+}
+
+TEST(AnalyticalConfig, ImprovedModeConstantsAreKeys) {
+  // The numbers analytical.cpp had fixed, as defaults: cos 25 deg, 30 deg of rise, 0.9, 2 x, 0.3 m.
+  const AnalyticalConfig d;
+  EXPECT_FLOAT_EQ(d.parallel_min_cos, 0.906f);
+  EXPECT_NEAR(d.parallel_min_cos, std::cos(25.0 * M_PI / 180), 1e-3);
+  EXPECT_FLOAT_EQ(d.line_min_rise, 0.5f);
+  EXPECT_NEAR(d.line_min_rise, std::sin(30.0 * M_PI / 180), 1e-6);
+  EXPECT_FLOAT_EQ(d.vote_parallel_min_cos, 0.9f);
+  EXPECT_FLOAT_EQ(d.ground_like_slab_factor, 2.0f);
+  EXPECT_FLOAT_EQ(d.vote_ground_factor, 2.0f);
+  EXPECT_FLOAT_EQ(d.fill_cell, 0.3f);
+  const AnalyticalConfig c = parse_analytical_config(
+      "parallel_min_cos: 0.8\nline_min_rise: 0.7\nvote_parallel_min_cos: 0.85\nground_like_slab_factor: 3\n"
+      "vote_ground_factor: 1.5\nfill_cell: 0.2\n",
+      "x");
+  EXPECT_FLOAT_EQ(c.parallel_min_cos, 0.8f);
+  EXPECT_FLOAT_EQ(c.line_min_rise, 0.7f);
+  EXPECT_FLOAT_EQ(c.vote_parallel_min_cos, 0.85f);
+  EXPECT_FLOAT_EQ(c.ground_like_slab_factor, 3.0f);
+  EXPECT_FLOAT_EQ(c.vote_ground_factor, 1.5f);
+  EXPECT_FLOAT_EQ(c.fill_cell, 0.2f);
+  for (const char* bad : {"parallel_min_cos: 1.5\n", "line_min_rise: -0.1\n", "vote_parallel_min_cos: 2\n",
+                          "ground_like_slab_factor: -1\n", "vote_ground_factor: -2\n", "fill_cell: 0\n"}) {
+    const std::string key = std::string(bad).substr(0, std::string(bad).find(':'));
+    EXPECT_NE(error_of(bad).find("key '" + key + "'"), std::string::npos) << bad << ": " << error_of(bad);
+  }
 }
 
 TEST(AnalyticalConfig, CommittedPresetFilesMatchThePresets) {

@@ -127,6 +127,29 @@ struct AnalyticalConfig {
   /// (trees: trunk plus broad canopy facets). See analytical.cpp.
   bool component_filter = true;
 
+  // The improved mode's geometric constants (fixed numbers in analytical.cpp before; these
+  // defaults are those numbers, so every decision is as it was).
+  /// A line-like point (linear_max) whose line rises out of the support plane, |cos| of the line
+  /// with the plane's normal above this (0.5: more than 30 deg), is a bar seen one pixel wide and
+  /// votes structure; a flatter one is a far scan ring of the ground and keeps the coarse decision.
+  float line_min_rise = 0.5f;
+  /// A region lies parallel to the support plane when |cos| of its normal with the plane's normal
+  /// is above this (0.906 = cos 25 deg): with coplanar_tolerance it is support, and with
+  /// ground_like_slab_factor it is exempt from support_min_fill.
+  float parallel_min_cos = 0.906f;
+  /// A parallel region whose centroid lies within this many ransac_threshold of the plane lies
+  /// like the ground: exempt from support_min_fill (far ground is sparse because the scan rings
+  /// spread apart, not because it has holes).
+  float ground_like_slab_factor = 2.0f;
+  /// Neighbour vote: an undecided point lies like the support when |cos| of its normal with the
+  /// plane's normal is above this (0.9, about 26 deg) and it lies within vote_ground_factor x
+  /// coplanar_tolerance of the plane; then the majority of its decided neighbours decides, else
+  /// one bar-face neighbour makes it structure (a bar edge, whose neighbourhood straddles two faces).
+  float vote_parallel_min_cos = 0.9f;
+  float vote_ground_factor = 2.0f;  ///< see vote_parallel_min_cos
+  /// Cell side (m) of the grid on which support_min_fill measures a region's filled fraction.
+  float fill_cell = 0.3f;
+
   bool operator==(const AnalyticalConfig&) const = default;
 };
 
