@@ -146,7 +146,168 @@ bool in_ground_slab(const AnalyticalResult& res, float threshold, const Eigen::V
   return res.plane_found && std::abs(plane_distance(res.plane, p)) <= threshold;
 }
 
-/// The whole pipeline on every point (row_step aside).
+/// Per point: 1 if it has a finite position. NaN points (no return) take part in no stage and
+/// end as background.
+std::vector<std::uint8_t> finite_mask(std::span<const Eigen::Vector3f> points) {
+  std::vector<std::uint8_t> valid(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) valid[i] = points[i].allFinite();
+  return valid;
+}
+
+/// Coarse step (paper §5.1): the support plane by RANSAC on voxel centroids (a voxel grid makes
+/// the ground's weight independent of the scan's range-dependent density); every valid point in
+/// the slab is coarse ground, every other one structure.
+void coarse_step(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points,
+                 const std::vector<std::uint8_t>& valid, AnalyticalResult& res, Clock::time_point& t) {
+  const std::vector<Eigen::Vector3f> voxels = voxel_grid_centroids(points, c.voxel_leaf);
+  res.timings.voxel_ms = ms_since(t);
+  PlaneFit fit = fit_plane_ransac(voxels, c.ransac);
+  if (fit.found && c.plane_to_densest_layer)
+    fit = refine_plane_to_densest_layer(voxels, fit.plane, c.ransac.distance_threshold);
+  res.timings.ransac_ms = ms_since(t);
+  res.plane = fit.plane;
+  res.plane_found = fit.found;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!valid[i]) continue;
+    if (in_ground_slab(res, c.ransac.distance_threshold, points[i]))
+      res.coarse_ground[i] = 1;
+    else
+      res.pred[i] = 1;
+  }
+  res.timings.coarse_ms = ms_since(t);
+}
+
+/// What the fine step's stages share: the lists region growing (and the vote, the clutter filter
+/// and the density filter) walk, and each point's normal and, in the improved mode, the shape of
+/// its neighbourhood.
+struct FineNeighbourhoods {
+  NeighbourLists lists;               ///< within the domain
+  Normals normals;                    ///< NaN outside the domain
+  std::vector<float> spread;          ///< improved: λ1/λ2 of the neighbourhood
+  std::vector<Eigen::Vector3f> axis;  ///< improved: its main axis
+};
+
+/// Normals and region-growing neighbourhoods over `domain`. The paper authors' code takes normals
+/// over the whole cloud and region-growing neighbours (another k) within the domain; by default
+/// one set of lists serves both, which halves the neighbour searches.
+FineNeighbourhoods fine_neighbourhoods(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points,
+                                       const std::vector<std::uint8_t>& valid, const std::vector<std::uint8_t>& domain,
+                                       int width, int height) {
+  const NormalsConfig& nc = c.normals;
+  const bool own_rg_lists = c.normals_whole_cloud || (c.rg_k > 0 && c.rg_k != nc.k);
+  const std::vector<std::uint8_t>& normals_domain = c.normals_whole_cloud ? valid : domain;
+  FineNeighbourhoods f;
+  f.lists = normal_neighbourhoods(points, normals_domain, nc, width, height);
+  f.normals = normals_from_neighbourhoods(points, f.lists, nc.viewpoint, c.shape_classifier ? &f.spread : nullptr,
+                                          c.shape_classifier ? &f.axis : nullptr);
+  if (own_rg_lists) {
+    NormalsConfig rc = nc;
+    rc.k = c.rg_k > 0 ? c.rg_k : nc.k;
+    f.lists = normal_neighbourhoods(points, domain, rc, width, height);
+    // Only domain points grow or join regions.
+    const Eigen::Vector3f none = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+    for (std::size_t i = 0; i < points.size(); ++i)
+      if (!domain[i]) f.normals.normal[i] = none;
+  }
+  return f;
+}
+
+/// Improved mode: a line-like neighbourhood (linear_max) has no normal, so it joins no region. If
+/// the line rises out of the support plane (line_min_rise) it is a bar seen one pixel wide, voted
+/// structure; lying in the plane it is a far scan ring of the ground, which keeps the coarse
+/// decision. Returns the votes (-1 undecided, 1 structure) the regions' votes start from.
+std::vector<std::int8_t> take_out_lines(const AnalyticalConfig& c, const AnalyticalResult& res, FineNeighbourhoods& f) {
+  const std::size_t n = f.normals.normal.size();
+  std::vector<std::int8_t> vote(n, -1);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (f.spread[i] >= c.linear_max || !std::isfinite(f.spread[i])) continue;
+    f.normals.normal[i] = Eigen::Vector3f::Constant(nan);
+    if (res.plane_found && std::abs(f.axis[i].dot(res.plane.head<3>())) > c.line_min_rise) vote[i] = 1;
+  }
+  return vote;
+}
+
+/// The paper's region test: every region the eigen check accepts joins the structure.
+void accept_checked_regions(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points, const Regions& regions,
+                            AnalyticalResult& res) {
+  for (const auto& members : regions.clusters) {
+    res.clusters.push_back(check_cluster(points, members, c.cluster_check));
+    if (res.clusters.back().accepted)
+      for (std::int32_t m : members) res.pred[std::size_t(m)] = 1;
+  }
+}
+
+/// Improved mode: each region's kind by its shape (classify_region), and its points' votes: bar
+/// faces 1, support 0, other regions leave them undecided.
+std::vector<RegionKind> classify_regions(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points,
+                                         const Regions& regions, AnalyticalResult& res, std::vector<std::int8_t>& vote) {
+  std::vector<RegionKind> kinds;
+  kinds.reserve(regions.clusters.size());
+  for (const auto& members : regions.clusters) {
+    ClusterReport r = check_cluster(points, members, c.cluster_check);
+    RegionKind kind = classify_region(r, c, res.plane_found ? &res.plane : nullptr);
+    // Broad and planar but sparse: the coplanar faces of a lattice, i.e. bar faces. Not for
+    // regions lying like the ground near the support plane: far ground is sparse because the
+    // scan rings spread apart, not because it has holes.
+    const bool ground_like =
+        res.plane_found && std::abs(r.normal.dot(res.plane.head<3>())) > c.parallel_min_cos &&
+        std::abs(plane_distance(res.plane, r.centroid)) < c.ground_like_slab_factor * c.ransac.distance_threshold;
+    if (kind == RegionKind::Support && !ground_like && c.support_min_fill > 0 &&
+        fill_ratio(points, members, r, c.fill_cell) < c.support_min_fill)
+      kind = RegionKind::BarFace;
+    r.accepted = kind == RegionKind::BarFace;
+    r.support = kind == RegionKind::Support;
+    res.clusters.push_back(r);
+    kinds.push_back(kind);
+    if (kind == RegionKind::Other) continue;
+    for (std::int32_t m : members) vote[std::size_t(m)] = kind == RegionKind::BarFace ? 1 : 0;
+  }
+  return kinds;
+}
+
+/// Improved mode: points in no decisive region take the majority of their decided neighbours,
+/// else keep the coarse decision. Rounds are synchronous (a round sees only the previous round's
+/// votes), so the result does not depend on the visiting order; only the points still undecided
+/// are visited, a few percent of the scan after the first round.
+void propagate_votes(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points,
+                     const std::vector<std::uint8_t>& valid, const FineNeighbourhoods& f, const AnalyticalResult& res,
+                     std::vector<std::int8_t>& vote) {
+  std::vector<std::int32_t> pending;
+  for (std::size_t i = 0; i < points.size(); ++i)
+    if (valid[i] && vote[i] < 0) pending.push_back(std::int32_t(i));
+  std::vector<std::pair<std::int32_t, std::int8_t>> decided;
+  for (int round = 0; round < c.vote_rounds && !pending.empty(); ++round) {
+    decided.clear();
+    std::size_t still = 0;
+    for (const std::int32_t pi : pending) {
+      const auto i = std::size_t(pi);
+      int yes = 0, no = 0;
+      for (std::int32_t j : f.lists.of(i)) {
+        if (vote[std::size_t(j)] == 1) ++yes;
+        else if (vote[std::size_t(j)] == 0) ++no;
+      }
+      if (yes + no == 0) {
+        pending[still++] = pi;
+        continue;
+      }
+      // Next to a bar face and not lying like the support (normal off the plane normal, or
+      // clearly above it): the edge of a bar, whose neighbourhood straddles two faces and so
+      // joined neither; otherwise the majority decides.
+      const Eigen::Vector3f& ni = f.normals.normal[i];
+      const bool ground_like = res.plane_found && ni.allFinite() &&
+                               std::abs(ni.dot(res.plane.head<3>())) > c.vote_parallel_min_cos &&
+                               std::abs(plane_distance(res.plane, points[i])) < c.vote_ground_factor * c.coplanar_tolerance;
+      decided.emplace_back(pi, (yes > no || (yes > 0 && !ground_like)) ? 1 : 0);
+    }
+    pending.resize(still);
+    for (const auto& [i, v] : decided) vote[std::size_t(i)] = v;
+  }
+}
+
+/// The whole pipeline on every point (row_step aside): coarse step, fine step (normals, region
+/// growing, then the paper's region test or the improved mode's shape classes and votes), density
+/// filter. Each stage's time goes to res.timings.
 AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points, int width,
                                   int height) {
   const auto t_start = Clock::now();
@@ -156,151 +317,41 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
   res.pred.assign(n, 0);
   res.coarse_ground.assign(n, 0);
   res.region.assign(n, -1);
-  const bool organized = is_organized_layout(n, width, height);
-  if (!organized) width = height = 0;
+  if (!is_organized_layout(n, width, height)) width = height = 0;
+  const std::vector<std::uint8_t> valid = finite_mask(points);
 
-  std::vector<std::uint8_t> valid(n);
-  for (std::size_t i = 0; i < n; ++i) valid[i] = points[i].allFinite();
+  if (c.coarse) coarse_step(c, points, valid, res, t);
 
-  // ---- coarse
-  if (c.coarse) {
-    const std::vector<Eigen::Vector3f> voxels = voxel_grid_centroids(points, c.voxel_leaf);
-    res.timings.voxel_ms = ms_since(t);
-    PlaneFit fit = fit_plane_ransac(voxels, c.ransac);
-    if (fit.found && c.plane_to_densest_layer)
-      fit = refine_plane_to_densest_layer(voxels, fit.plane, c.ransac.distance_threshold);
-    res.timings.ransac_ms = ms_since(t);
-    res.plane = fit.plane;
-    res.plane_found = fit.found;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!valid[i]) continue;
-      if (in_ground_slab(res, c.ransac.distance_threshold, points[i]))
-        res.coarse_ground[i] = 1;
-      else
-        res.pred[i] = 1;
-    }
-    res.timings.coarse_ms = ms_since(t);
-  }
-
-  // ---- fine
-  NeighbourLists lists;            // the fine step's neighbourhoods
-  bool lists_cover_all = false;    // over every valid point: the density filter can reuse them
+  FineNeighbourhoods fine;       // empty without the fine step
+  bool lists_cover_all = false;  // over every valid point: the density filter can reuse them
   if (c.fine) {
     // The paper runs the fine step on the coarse ground only; without the coarse step, and in the
     // improved mode (whose regions may overrule the slab anywhere), on every point.
     const std::vector<std::uint8_t>& domain = (c.coarse && !c.shape_classifier) ? res.coarse_ground : valid;
-    const NormalsConfig& nc = c.normals;
-    // The paper authors' code takes normals over the whole cloud and region-growing neighbours
-    // (another k) within the domain; by default one set of lists serves both.
-    const bool own_rg_lists = c.normals_whole_cloud || (c.rg_k > 0 && c.rg_k != nc.k);
-    const std::vector<std::uint8_t>& normals_domain = c.normals_whole_cloud ? valid : domain;
-    lists = normal_neighbourhoods(points, normals_domain, nc, width, height);
-    std::vector<float> spread;
-    std::vector<Eigen::Vector3f> axis;
-    Normals normals = normals_from_neighbourhoods(points, lists, nc.viewpoint, c.shape_classifier ? &spread : nullptr,
-                                                  c.shape_classifier ? &axis : nullptr);
-    if (own_rg_lists) {
-      NormalsConfig rc = nc;
-      rc.k = c.rg_k > 0 ? c.rg_k : nc.k;
-      lists = normal_neighbourhoods(points, domain, rc, width, height);
-      // Only domain points grow or join regions.
-      const Eigen::Vector3f none = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
-      for (std::size_t i = 0; i < n; ++i)
-        if (!domain[i]) normals.normal[i] = none;
-    }
+    fine = fine_neighbourhoods(c, points, valid, domain, width, height);
     lists_cover_all = &domain == &valid;
-    // Improved mode: a line-like neighbourhood has no normal. If the line rises out of the support
-    // plane (line_min_rise: more than 30 deg) it is a bar seen one pixel wide; lying in the plane it is a far scan
-    // ring of the ground, which keeps the coarse decision.
-    std::vector<std::int8_t> line_vote(c.shape_classifier ? n : 0, -1);
-    if (c.shape_classifier) {
-      const float nan = std::numeric_limits<float>::quiet_NaN();
-      for (std::size_t i = 0; i < n; ++i) {
-        if (spread[i] >= c.linear_max || !std::isfinite(spread[i])) continue;
-        normals.normal[i] = Eigen::Vector3f::Constant(nan);
-        if (res.plane_found && std::abs(axis[i].dot(res.plane.head<3>())) > c.line_min_rise) line_vote[i] = 1;
-      }
-    }
+    std::vector<std::int8_t> vote;  // improved: -1 undecided, 0 background, 1 structure
+    if (c.shape_classifier) vote = take_out_lines(c, res, fine);
     res.timings.normals_ms = ms_since(t);
-    const Regions regions = grow_regions(normals, lists, c.region_growing);
+    const Regions regions = grow_regions(fine.normals, fine.lists, c.region_growing);
     res.timings.region_growing_ms = ms_since(t);
 
-    const ClusterCheckConfig& cc = c.cluster_check;
     res.clusters.reserve(regions.clusters.size());
     res.region = regions.label;
     if (!c.shape_classifier) {
-      for (const auto& members : regions.clusters) {
-        res.clusters.push_back(check_cluster(points, members, cc));
-        if (res.clusters.back().accepted)
-          for (std::int32_t m : members) res.pred[std::size_t(m)] = 1;
-      }
+      accept_checked_regions(c, points, regions, res);
     } else {
-      // -1 unknown, 0 background, 1 structure; starts from the coarse decision outside regions.
-      std::vector<std::int8_t> vote = line_vote;
-      std::vector<RegionKind> kinds;
-      kinds.reserve(regions.clusters.size());
-      for (const auto& members : regions.clusters) {
-        ClusterReport r = check_cluster(points, members, cc);
-        RegionKind kind = classify_region(r, c, res.plane_found ? &res.plane : nullptr);
-        // Broad and planar but sparse: the coplanar faces of a lattice, i.e. bar faces. Not for
-        // regions lying like the ground near the support plane: far ground is sparse because the
-        // scan rings spread apart, not because it has holes.
-        const bool ground_like =
-            res.plane_found && std::abs(r.normal.dot(res.plane.head<3>())) > c.parallel_min_cos &&
-            std::abs(plane_distance(res.plane, r.centroid)) < c.ground_like_slab_factor * c.ransac.distance_threshold;
-        if (kind == RegionKind::Support && !ground_like && c.support_min_fill > 0 &&
-            fill_ratio(points, members, r, c.fill_cell) < c.support_min_fill)
-          kind = RegionKind::BarFace;
-        r.accepted = kind == RegionKind::BarFace;
-        r.support = kind == RegionKind::Support;
-        res.clusters.push_back(r);
-        kinds.push_back(kind);
-        if (kind == RegionKind::Other) continue;
-        for (std::int32_t m : members) vote[std::size_t(m)] = kind == RegionKind::BarFace ? 1 : 0;
-      }
-      // Points in no decisive region: majority of decided neighbours, else the coarse decision.
-      // Rounds are synchronous (a round sees only the previous round's votes); only the points
-      // still undecided are visited, a few percent of the scan after the first round.
-      std::vector<std::int32_t> pending;
-      for (std::size_t i = 0; i < n; ++i)
-        if (valid[i] && vote[i] < 0) pending.push_back(std::int32_t(i));
-      std::vector<std::pair<std::int32_t, std::int8_t>> decided;
-      for (int round = 0; round < c.vote_rounds && !pending.empty(); ++round) {
-        decided.clear();
-        std::size_t still = 0;
-        for (const std::int32_t pi : pending) {
-          const auto i = std::size_t(pi);
-          int yes = 0, no = 0;
-          for (std::int32_t j : lists.of(i)) {
-            if (vote[std::size_t(j)] == 1) ++yes;
-            else if (vote[std::size_t(j)] == 0) ++no;
-          }
-          if (yes + no == 0) {
-            pending[still++] = pi;
-            continue;
-          }
-          // Next to a bar face and not lying like the support (normal off the plane normal, or
-          // clearly above it): the edge of a bar, whose neighbourhood straddles two faces and so
-          // joined neither; otherwise the majority decides.
-          const Eigen::Vector3f& ni = normals.normal[i];
-          const bool ground_like = res.plane_found && ni.allFinite() &&
-                                   std::abs(ni.dot(res.plane.head<3>())) > c.vote_parallel_min_cos &&
-                                   std::abs(plane_distance(res.plane, points[i])) < c.vote_ground_factor * c.coplanar_tolerance;
-          decided.emplace_back(pi, (yes > no || (yes > 0 && !ground_like)) ? 1 : 0);
-        }
-        pending.resize(still);
-        for (const auto& [i, v] : decided) vote[std::size_t(i)] = v;
-      }
+      const std::vector<RegionKind> kinds = classify_regions(c, points, regions, res, vote);
+      propagate_votes(c, points, valid, fine, res, vote);
       for (std::size_t i = 0; i < n; ++i)
         if (valid[i] && vote[i] >= 0) res.pred[i] = std::uint8_t(vote[i]);
-      if (c.component_filter) reject_clutter_components(res, lists, kinds);
+      if (c.component_filter) reject_clutter_components(res, fine.lists, kinds);
     }
     res.timings.clusters_ms = ms_since(t);
   }
 
-  // ---- density
   if (c.density) {
-    density_filter(points, res.pred, c.density_filter, lists_cover_all ? &lists : nullptr);
+    density_filter(points, res.pred, c.density_filter, lists_cover_all ? &fine.lists : nullptr);
     res.timings.density_ms = ms_since(t);
   }
   for (std::size_t i = 0; i < n; ++i)
