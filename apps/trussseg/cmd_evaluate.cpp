@@ -8,13 +8,13 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "data_dirs.hpp"
 #include "methods.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/eval/report.hpp"
 #include "trussseg/io/atomic_file.hpp"
 #include "trussseg/io/cloud_checks.hpp"
 #include "trussseg/io/pcd.hpp"
-#include "trussseg/io/pcd_directory.hpp"
 
 namespace trussseg::cli {
 namespace {
@@ -61,15 +61,9 @@ void print_report(const EvaluationReport& r, bool per_cloud) {
 // A directory given twice would count its clouds twice, so it is refused.
 std::vector<std::pair<std::size_t, std::filesystem::path>> list_clouds(const EvaluateOptions& o) {
   std::vector<std::pair<std::size_t, std::filesystem::path>> clouds;
-  std::vector<std::filesystem::path> seen;
-  for (std::size_t s = 0; s < o.data.size(); ++s) {
-    auto files = list_pcd_files(o.data[s]);
-    std::error_code ec;
-    std::filesystem::path key = std::filesystem::weakly_canonical(o.data[s], ec);
-    if (ec) key = o.data[s];
-    for (std::size_t t = 0; t < seen.size(); ++t)
-      if (seen[t] == key) throw InputError("--data " + o.data[s] + ": given twice (also as " + o.data[t] + ")");
-    seen.push_back(std::move(key));
+  auto per_dir = list_data_dirs(o.data);
+  for (std::size_t s = 0; s < per_dir.size(); ++s) {
+    auto& files = per_dir[s];
     if (o.limit > 0 && files.size() > o.limit) files.resize(o.limit);
     for (auto& f : files) clouds.emplace_back(s, std::move(f));
   }

@@ -77,6 +77,32 @@ m = re.search(r"best mean IoU ([0-9.e-]+) \(from ([0-9.e-]+)\)", open(sys.argv[5
 assert m and abs(float(m.group(1)) - b) < 1e-5 and abs(float(m.group(2)) - a) < 1e-5, (m and m.groups(), a, b)
 PY
 
+# several --data directories (the worlds of a split) are one set: tune reads the clouds of both
+# (2 + 1), its header names both, and the tuned config's mean IoU over both, measured by evaluate,
+# is above the start's and is the one tune reported.
+check simulate-b "$T" simulate --scene crossed-test --count 1 --seed 4 --out "$dir/scans-b"
+check tune-sets "$T" tune --data "$dir/scans" "$dir/scans-b" --config "$dir/start.yaml" --trials 4 \
+  --parameters density_min_neighbours -o "$dir/tuned-sets.yaml"
+cp "$dir/out" "$dir/tune-sets.out"
+check evaluate-start-sets "$T" evaluate --config "$dir/start.yaml" --data "$dir/scans" "$dir/scans-b" --json "$dir/start-sets.json"
+check evaluate-tuned-sets "$T" evaluate --config "$dir/tuned-sets.yaml" --data "$dir/scans" "$dir/scans-b" \
+  --json "$dir/tuned-sets.json"
+$py - "$dir" <<'PY' || fail=1
+import json, re, sys
+d = sys.argv[1]
+out = open(f"{d}/tune-sets.out").read()
+assert "tune: 3 clouds" in out, out
+header = open(f"{d}/tuned-sets.yaml").readline()
+assert f"{d}/scans {d}/scans-b (3 clouds" in header, header
+a, b = (json.load(open(f"{d}/{n}.json"))["mean"]["iou"] for n in ("start-sets", "tuned-sets"))
+assert b > a + 1e-6, (a, b)
+m = re.search(r"best mean IoU ([0-9.e-]+) \(from ([0-9.e-]+)\)", out)
+assert m and abs(float(m.group(1)) - b) < 1e-5 and abs(float(m.group(2)) - a) < 1e-5, (m and m.groups(), a, b)
+PY
+expect_fail tune-twice "given twice" tune --data "$dir/scans" "$dir/scans/" -o "$dir/twice.yaml"
+expect_fail tune-bool "not numeric" tune --data "$dir/scans" --parameters coarse -o "$dir/bool.yaml"
+expect_fail tune-check "not numeric" tune --data "$dir/scans" --parameters cluster_check -o "$dir/check.yaml"
+
 # --mode on top of --config: the mode's preset is the base, the file's keys override it
 printf 'density_radius: 0.25\n' >"$dir/radius.yaml"
 check mode-alone "$T" evaluate --mode wofine --data "$dir/scans" --json "$dir/wofine.json"
