@@ -75,15 +75,16 @@ std::vector<Eigen::Vector3f> PointCloud::positions() const {
   std::vector<Eigen::Vector3f> out(size());
   const bool fast = fx->spec.kind == ScalarKind::Float && fx->spec.size == 4 && fy->spec == FieldSpec{"y", ScalarKind::Float, 4, fx->spec.count} &&
                     fz->spec == FieldSpec{"z", ScalarKind::Float, 4, fx->spec.count};
-  for (std::size_t i = 0; i < out.size(); ++i) {
-    if (fast) {
-      const std::size_t stride = fx->spec.bytes_per_point();
-      out[i] = {load<float>(fx->bytes.data() + i * stride), load<float>(fy->bytes.data() + i * stride),
-                load<float>(fz->bytes.data() + i * stride)};
-    } else {
-      out[i] = {float(fx->get(i)), float(fy->get(i)), float(fz->get(i))};
-    }
+  // The common case (F4 x, y, z) is a plain strided copy; every scan a CLI command segments or
+  // scores goes through here, inside the timed segmentation of `evaluate`.
+  if (fast) {
+    const std::size_t stride = fx->spec.bytes_per_point();
+    const std::uint8_t *px = fx->bytes.data(), *py = fy->bytes.data(), *pz = fz->bytes.data();
+    for (std::size_t i = 0; i < out.size(); ++i)
+      out[i] = {load<float>(px + i * stride), load<float>(py + i * stride), load<float>(pz + i * stride)};
+    return out;
   }
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = {float(fx->get(i)), float(fy->get(i)), float(fz->get(i))};
   return out;
 }
 

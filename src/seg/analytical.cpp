@@ -322,22 +322,23 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
 
   if (c.coarse) coarse_step(c, points, valid, res, t);
 
-  FineNeighbourhoods fine;       // empty without the fine step
+  NeighbourLists lists;          // the fine step's, kept for the density filter; empty without it
   bool lists_cover_all = false;  // over every valid point: the density filter can reuse them
   if (c.fine) {
     // The paper runs the fine step on the coarse ground only; without the coarse step, and in the
     // improved mode (whose regions may overrule the slab anywhere), on every point.
     const std::vector<std::uint8_t>& domain = (c.coarse && !c.shape_classifier) ? res.coarse_ground : valid;
-    fine = fine_neighbourhoods(c, points, valid, domain, width, height);
+    // Normals and shapes live only in this block, so the density filter's peak memory is not raised.
+    FineNeighbourhoods fine = fine_neighbourhoods(c, points, valid, domain, width, height);
     lists_cover_all = &domain == &valid;
     std::vector<std::int8_t> vote;  // improved: -1 undecided, 0 background, 1 structure
     if (c.shape_classifier) vote = take_out_lines(c, res, fine);
     res.timings.normals_ms = ms_since(t);
-    const Regions regions = grow_regions(fine.normals, fine.lists, c.region_growing);
+    Regions regions = grow_regions(fine.normals, fine.lists, c.region_growing);
     res.timings.region_growing_ms = ms_since(t);
 
     res.clusters.reserve(regions.clusters.size());
-    res.region = regions.label;
+    res.region = std::move(regions.label);  // the stages below read the clusters' member lists only
     if (!c.shape_classifier) {
       accept_checked_regions(c, points, regions, res);
     } else {
@@ -347,11 +348,12 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
         if (valid[i] && vote[i] >= 0) res.pred[i] = std::uint8_t(vote[i]);
       if (c.component_filter) reject_clutter_components(res, fine.lists, kinds);
     }
+    lists = std::move(fine.lists);
     res.timings.clusters_ms = ms_since(t);
   }
 
   if (c.density) {
-    density_filter(points, res.pred, c.density_filter, lists_cover_all ? &fine.lists : nullptr);
+    density_filter(points, res.pred, c.density_filter, lists_cover_all ? &lists : nullptr);
     res.timings.density_ms = ms_since(t);
   }
   for (std::size_t i = 0; i < n; ++i)
@@ -409,7 +411,10 @@ AnalyticalResult segment_every_nth_row(const AnalyticalConfig& c, std::span<cons
       for (int sr : {above, below}) {
         if (sr >= sub_height) continue;
         for (int dc : {0, -1, 1}) {
-          const int cc = (col + dc + width) % width;
+          // The column beside, wrapping around the 360 deg image; a compare instead of an integer
+          // division (six per pixel of every row in between: most of this stage's time).
+          int cc = col + dc;
+          cc = cc < 0 ? cc + width : cc >= width ? cc - width : cc;
           const std::size_t s = std::size_t(sr) * w + std::size_t(cc);
           const float d2 = (sub[s] - p).squaredNorm();  // NaN for no return: fails the test
           if (d2 <= best_d2 && (!found || d2 < best_d2)) best = s, best_d2 = d2, found = true;
