@@ -141,14 +141,19 @@ void density_filter(std::span<const Eigen::Vector3f> points, std::vector<std::ui
   std::vector<int> need(points.size(), 0);
   std::vector<std::uint8_t> unsure(points.size(), 0);
   bool any_unsure = false;
+  // A fixed threshold (the paper's, and the improved preset's) needs no range per point.
+  const bool fixed = config.reference_range <= 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!keep[i]) continue;
-    need[i] = required_neighbours(config, (points[i] - config.sensor).norm());
+    need[i] = fixed ? config.min_neighbours : required_neighbours(config, (points[i] - config.sensor).norm());
     if (hint) {
-      // Any listed neighbour within the radius is a true neighbour: enough of them settles it.
+      // Any listed neighbour within the radius is a true neighbour: enough of them settles it,
+      // so the search stops there (the improved preset needs one).
       int found = 0;
-      for (std::int32_t j : hint->of(i))
+      for (std::int32_t j : hint->of(i)) {
         found += std::size_t(j) != i && counted[std::size_t(j)] && (points[std::size_t(j)] - points[i]).squaredNorm() <= r2;
+        if (found >= need[i]) break;
+      }
       if (found >= need[i]) continue;
     }
     unsure[i] = 1;
