@@ -160,7 +160,31 @@ void density_filter(std::span<const Eigen::Vector3f> points, std::vector<std::ui
     any_unsure = true;
   }
   if (!any_unsure) return;
-  const std::vector<int> n = count_neighbours(points, counted, config.radius, config.min_neighbours, unsure);
+  // Few points left to count (the improved preset: its lists settle nearly all): the grid is built
+  // only over the counted points of the cells those points search (their own and the 26 around),
+  // which are then exactly the cells' contents a full grid would give, so every count is the same.
+  std::vector<std::uint8_t> near;
+  std::size_t n_unsure = 0, n_counted = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) n_unsure += unsure[i], n_counted += counted[i] != 0;
+  if (n_unsure * 64 < n_counted) {
+    const float inv = 1.0f / config.radius;
+    detail::CellMap searched(n_unsure * 27 + 16);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (!unsure[i]) continue;
+      const Eigen::Vector3i c = detail::cell_of(points[i], inv);
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) searched.insert(detail::cell_key(c.x() + dx, c.y() + dy, c.z() + dz));
+    }
+    near.assign(points.size(), 0);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (!counted[i] || !points[i].allFinite()) continue;
+      const Eigen::Vector3i c = detail::cell_of(points[i], inv);
+      near[i] = searched.find(detail::cell_key(c.x(), c.y(), c.z())) >= 0;
+    }
+  }
+  const std::vector<int> n =
+      count_neighbours(points, near.empty() ? counted : near, config.radius, config.min_neighbours, unsure);
   for (std::size_t i = 0; i < points.size(); ++i)
     if (unsure[i] && n[i] < need[i]) keep[i] = 0;
 }

@@ -133,3 +133,32 @@ TEST(DensityFilter, CountAllCountsPointsThatAreNotKept) {
   density_filter(pts, hinted, c, &lists);
   EXPECT_EQ(hinted, all);
 }
+
+TEST(DensityFilter, FewUnsettledPointsAreCountedAsByBruteForce) {
+  // Clumps settled by their neighbour lists, and a few points with no lists (isolated ones, and
+  // pairs 0.2 m apart) left to the grid: fewer than 1/64 of the counted points, so the grid is
+  // built over the cells they search only. The result must be the brute-force one.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-0.05f, 0.05f);
+  std::vector<Eigen::Vector3f> pts;
+  for (int c = 0; c < 40; ++c)
+    for (int i = 0; i < 60; ++i) pts.emplace_back(float(c) + u(rng), u(rng), u(rng));
+  const std::size_t clumps = pts.size();
+  for (int i = 0; i < 15; ++i) pts.emplace_back(float(5 * i), 10.0f, 0.0f);  // isolated
+  for (int i = 0; i < 10; ++i) {                                            // pairs, 0.2 m apart
+    pts.emplace_back(float(3 * i), -10.0f, 1.0f);
+    pts.emplace_back(float(3 * i) + 0.2f, -10.0f, 1.0f);
+  }
+  std::vector<std::uint8_t> listed(pts.size(), 0);
+  std::fill(listed.begin(), listed.begin() + std::ptrdiff_t(clumps), 1);
+  const NeighbourLists lists = knn_kdtree(pts, listed, 8);
+  DensityFilterConfig c;
+  c.radius = 0.25f;
+  c.min_neighbours = 1;
+  std::vector<std::uint8_t> keep(pts.size(), 1), want(pts.size(), 0);
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    for (std::size_t j = 0; j < pts.size() && !want[i]; ++j) want[i] = j != i && (pts[j] - pts[i]).norm() <= c.radius;
+  density_filter(pts, keep, c, &lists);
+  EXPECT_EQ(keep, want);
+  EXPECT_EQ(std::count(keep.begin() + std::ptrdiff_t(clumps), keep.end(), 1), 20);  // the pairs stay
+}
