@@ -141,21 +141,50 @@ void density_filter(std::span<const Eigen::Vector3f> points, std::vector<std::ui
   std::vector<int> need(points.size(), 0);
   std::vector<std::uint8_t> unsure(points.size(), 0);
   bool any_unsure = false;
+  // A fixed threshold (the paper's, and the improved preset's) needs no range per point.
+  const bool fixed = config.reference_range <= 0;
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!keep[i]) continue;
-    need[i] = required_neighbours(config, (points[i] - config.sensor).norm());
+    need[i] = fixed ? config.min_neighbours : required_neighbours(config, (points[i] - config.sensor).norm());
     if (hint) {
-      // Any listed neighbour within the radius is a true neighbour: enough of them settles it.
+      // Any listed neighbour within the radius is a true neighbour: enough of them settles it,
+      // so the search stops there (the improved preset needs one).
       int found = 0;
-      for (std::int32_t j : hint->of(i))
+      for (std::int32_t j : hint->of(i)) {
         found += std::size_t(j) != i && counted[std::size_t(j)] && (points[std::size_t(j)] - points[i]).squaredNorm() <= r2;
+        if (found >= need[i]) break;
+      }
       if (found >= need[i]) continue;
     }
     unsure[i] = 1;
     any_unsure = true;
   }
   if (!any_unsure) return;
-  const std::vector<int> n = count_neighbours(points, counted, config.radius, config.min_neighbours, unsure);
+  // Few points left to count (the improved preset: its lists settle nearly all): the grid is built
+  // only over the counted points of the cells those points search (their own and the 26 around),
+  // which are then exactly the cells' contents a full grid would give, so every count is the same.
+  std::vector<std::uint8_t> near;
+  std::size_t n_unsure = 0, n_counted = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) n_unsure += unsure[i], n_counted += counted[i] != 0;
+  if (n_unsure * 64 < n_counted) {
+    const float inv = 1.0f / config.radius;
+    detail::CellMap searched(n_unsure * 27 + 16);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (!unsure[i]) continue;
+      const Eigen::Vector3i c = detail::cell_of(points[i], inv);
+      for (int dz = -1; dz <= 1; ++dz)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) searched.insert(detail::cell_key(c.x() + dx, c.y() + dy, c.z() + dz));
+    }
+    near.assign(points.size(), 0);
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (!counted[i] || !points[i].allFinite()) continue;
+      const Eigen::Vector3i c = detail::cell_of(points[i], inv);
+      near[i] = searched.find(detail::cell_key(c.x(), c.y(), c.z())) >= 0;
+    }
+  }
+  const std::vector<int> n =
+      count_neighbours(points, near.empty() ? counted : near, config.radius, config.min_neighbours, unsure);
   for (std::size_t i = 0; i < points.size(); ++i)
     if (unsure[i] && n[i] < need[i]) keep[i] = 0;
 }
