@@ -73,6 +73,13 @@ const std::vector<Field>& fields() {
       {"component_filter", &C::component_filter, "improved: drop connected groups dominated by non-bar regions (trees)"},
       {"coplanar_tolerance", &C::coplanar_tolerance,
        "improved: regions parallel to and within this distance of the support plane are support (m)"},
+      {"ground_snap", &C::ground_snap, "improved: points in no region within this distance of the support plane are background (m; 0 = off)"},
+      {"mixed_pixel_filter", &C::mixed_pixel_filter,
+       "organized input: drop mixed pixels (between a bar's edge and the background) before every stage"},
+      {"mixed_min_step", &C::mixed_min_step, "mixed pixels: both range steps around one exceed this (m) ..."},
+      {"mixed_range_step", &C::mixed_range_step, "mixed pixels: ... plus this times its range (m per m)"},
+      {"mixed_flat_ratio", &C::mixed_flat_ratio, "mixed pixels: a side is flat where the next step is below this fraction"},
+      {"mixed_max_gap", &C::mixed_max_gap, "mixed pixels: the two neighbours lie at most this far apart in range (m)"},
   };
   return f;
 }

@@ -9,6 +9,7 @@
 #include "trussseg/core/error.hpp"
 #include "trussseg/core/coordinates.hpp"
 #include "trussseg/seg/density_filter.hpp"
+#include "trussseg/seg/mixed_pixels.hpp"
 #include "trussseg/seg/normals.hpp"
 #include "trussseg/seg/ransac_plane.hpp"
 #include "trussseg/seg/region_growing.hpp"
@@ -279,6 +280,9 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
       // Points in no decisive region: majority of decided neighbours, else the coarse decision.
       // Rounds are synchronous (a round sees only the previous round's votes); only the points
       // still undecided are visited, a few percent of the scan after the first round.
+      if (c.ground_snap > 0 && res.plane_found)
+        for (std::size_t i = 0; i < n; ++i)
+          if (valid[i] && res.region[i] < 0 && std::abs(plane_distance(res.plane, points[i])) <= c.ground_snap) vote[i] = 0;
       std::vector<std::int32_t> pending;
       for (std::size_t i = 0; i < n; ++i)
         if (valid[i] && vote[i] < 0) pending.push_back(std::int32_t(i));
@@ -415,6 +419,21 @@ AnalyticalResult AnalyticalSegmenter::segment(std::span<const Eigen::Vector3f> p
   // (and the padded range image too); any other layout is unorganized.
   const bool organized = width > 0 && height > 1 && std::size_t(width) * height == points.size();
   const int w = organized ? int(width) : 0, h = organized ? int(height) : 0;
+  if (config_.mixed_pixel_filter && organized) {
+    // Mixed pixels become no-return points for every stage (so background), on the full image
+    // before row_step picks rows: a mixed pixel's neighbours are those of the full image.
+    MixedPixelConfig mc;
+    mc.min_step = config_.mixed_min_step;
+    mc.range_step = config_.mixed_range_step;
+    mc.flat_ratio = config_.mixed_flat_ratio;
+    mc.max_gap = config_.mixed_max_gap;
+    const std::vector<std::uint8_t> mixed = find_mixed_pixels(points, w, h, mc);
+    std::vector<Eigen::Vector3f> kept(points.begin(), points.end());
+    for (std::size_t i = 0; i < kept.size(); ++i)
+      if (mixed[i]) kept[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+    if (config_.row_step > 1 && h >= 2 * config_.row_step) return segment_every_nth_row(config_, kept, w, h);
+    return segment_all_rows(config_, kept, w, h);
+  }
   if (config_.row_step > 1 && organized && h >= 2 * config_.row_step) return segment_every_nth_row(config_, points, w, h);
   return segment_all_rows(config_, points, w, h);
 }

@@ -155,6 +155,11 @@ void validate(const AnalyticalConfig& c) {
   if (!(c.linear_max >= 0 && c.linear_max < 1)) fail("linear_max", "must be in [0, 1)");
   if (!(c.coplanar_tolerance >= 0) || !std::isfinite(c.coplanar_tolerance)) fail("coplanar_tolerance", "must be >= 0");
   if (c.vote_rounds < 0 || c.vote_rounds > 100) fail("vote_rounds", "must be in [0, 100]");
+  if (!(c.ground_snap >= 0) || !std::isfinite(c.ground_snap)) fail("ground_snap", "must be >= 0");
+  positive(c.mixed_min_step, "mixed_min_step");
+  if (!(c.mixed_range_step >= 0 && c.mixed_range_step <= 1)) fail("mixed_range_step", "must be in [0, 1]");
+  if (!(c.mixed_flat_ratio >= 0 && c.mixed_flat_ratio <= 1)) fail("mixed_flat_ratio", "must be in [0, 1]");
+  positive(c.mixed_max_gap, "mixed_max_gap");
 }
 
 }  // namespace trussseg

@@ -100,6 +100,18 @@ struct AnalyticalConfig {
   /// Drop connected groups of structure points dominated by regions that cannot be bar faces
   /// (trees: trunk plus broad canopy facets). See analytical.cpp.
   bool component_filter = true;
+  /// Points in no region lying within this distance (m) of the support plane are background
+  /// before the neighbour vote (0 = off). Next to a bar's foot a ground point's neighbourhood
+  /// straddles ground and bar, so it joins no region and the vote would call it structure.
+  float ground_snap = 0.0f;
+  /// Organized input: before every stage, drop the mixed pixels of the range image (returns that
+  /// float between a bar's edge and what lies behind it; seg/mixed_pixels.hpp): they join no
+  /// neighbourhood and are background. The mixed_* keys are MixedPixelConfig's fields.
+  bool mixed_pixel_filter = false;
+  float mixed_min_step = 0.08f;     ///< both range steps around a mixed pixel exceed this (m) ...
+  float mixed_range_step = 0.005f;  ///< ... plus this times its range (m per m)
+  float mixed_flat_ratio = 0.5f;    ///< a side is flat where the next step is below this fraction
+  float mixed_max_gap = 0.6f;       ///< the two neighbours lie at most this far apart in range (m)
 
   bool operator==(const AnalyticalConfig&) const = default;
 };
