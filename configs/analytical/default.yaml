@@ -15,19 +15,19 @@ ransac_refine: true  # least-squares refit on the inliers
 plane_to_densest_layer: true  # improved: move the plane onto the densest layer of the slab
 normals_k: 8  # neighbours (point included) for normals, and for region growing unless rg_k
 normals_window: 2  # organized input: half-size of the neighbour window (pixels)
-normals_max_distance: 0.85  # organized input: farthest window neighbour (m)
+normals_max_distance: 1.2  # organized input: farthest window neighbour (m)
 normals_window_candidates: 0  # organized input: search only this many angularly nearest window pixels (0 = whole window)
 normals_whole_cloud: false  # normals from neighbourhoods over every point, not only the fine step's domain (authors' code)
 rg_k: 0  # region growing neighbours (point included) within the domain; 0 = the normals' lists
 rg_seed_normal: false  # region growing compares with the region's seed normal (PCL smooth mode off, authors' code)
-rg_smoothness_deg: 15.6  # max angle between neighbouring normals in a region (deg)
+rg_smoothness_deg: 17.5  # max angle between neighbouring normals in a region (deg)
 rg_curvature_threshold: 0.055  # curvature above which a point does not propagate
-rg_min_cluster_size: 6  # smaller regions are dropped (points)
+rg_min_cluster_size: 5  # smaller regions are dropped (points)
 rg_max_cluster_size: 1000000  # larger regions are dropped (points)
 cluster_check: hybrid  # region test: ratio | magnitude | hybrid
 ratio_threshold: 0.3  # accept a region if lambda1/lambda2 <= this; paper modes 0.3 (wocoarse 0.075)
 magnitude_threshold: 0.5  # accept a region if its main-axis extent < this (m); paper modes 1.4 (wocoarse 2)
-density_radius: 0.31  # density filter radius (m); paper modes 0.25
+density_radius: 0.77  # density filter radius (m); paper modes 0.25
 density_min_neighbours: 1  # other structure points (any, density_count_all) needed in the radius; paper modes 10
 density_reference_range: 0.0  # range-aware density: required count falls as (ref/range)^2 beyond this range (m); 0 = fixed
 density_min_floor: 2  # lowest required count far away (range-aware only)
@@ -36,8 +36,14 @@ shape_classifier: true  # improved: classify regions by shape instead of the coa
 bar_max_width: 0.455  # improved: widest bar face (m)
 support_min_width: 0.45  # improved: narrowest support surface (m)
 support_min_fill: 0.95  # improved: min filled fraction of a support surface's rectangle (0 = off)
-planarity_max: 0.061  # improved: max out-of-plane spread of a bar face (m)
+planarity_max: 0.053  # improved: max out-of-plane spread of a bar face (m)
 vote_rounds: 3  # improved: label propagation rounds for points outside any region
-linear_max: 0.05  # improved: neighbourhoods with lambda1/lambda2 below this give no normal
+linear_max: 0.07  # improved: neighbourhoods with lambda1/lambda2 below this give no normal
 component_filter: true  # improved: drop connected groups dominated by non-bar regions (trees)
-coplanar_tolerance: 0.095  # improved: regions parallel to and within this distance of the support plane are support (m)
+coplanar_tolerance: 0.07  # improved: regions parallel to and within this distance of the support plane are support (m)
+ground_snap: 0.03  # improved: points in no region within this distance of the support plane are background (m; 0 = off)
+mixed_pixel_filter: true  # organized input: drop mixed pixels (between a bar's edge and the background) before every stage
+mixed_min_step: 0.08  # mixed pixels: both range steps around one exceed this (m) ...
+mixed_range_step: 0.005  # mixed pixels: ... plus this times its range (m per m)
+mixed_flat_ratio: 0.5  # mixed pixels: a side is flat where the next step is below this fraction
+mixed_max_gap: 0.6  # mixed pixels: the two neighbours lie at most this far apart in range (m)

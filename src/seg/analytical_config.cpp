@@ -76,7 +76,11 @@ AnalyticalConfig analytical_config_for_mode(std::string_view mode) {
     // Every second row of the range image (see row_step): an OS1-128's image becomes a square
     // grid of 0.7 deg, and every stage does half the work. The values below were searched for it
     // (`trussseg tune`, docs in README "Analytical segmentation") on 40 ortho-test + 40
-    // crossed-test scans of their own seed (77), never on the test sets, and rounded.
+    // crossed-test scans of their own seed (77), never on the test sets, and rounded; then re-tuned
+    // for the realistic OS1-128 (docs/mixed-pixels.md) on 30 + 30 realistic validation scans
+    // (seeds 100-109, scans 20, 50, 80): normals_max_distance, rg_smoothness_deg,
+    // rg_min_cluster_size, planarity_max, coplanar_tolerance, linear_max, density_radius and the
+    // two realism stages below.
     c.row_step = 2;
     c.voxel_leaf = 0.15f;
     c.ransac_threshold = 0.49f;
@@ -85,23 +89,29 @@ AnalyticalConfig analytical_config_for_mode(std::string_view mode) {
     c.normals_k = 8;
     c.normals_window = 2;
     c.normals_window_candidates = 0;
-    c.normals_max_distance = 0.85f;
+    c.normals_max_distance = 1.2f;
     // Small regions and a loose angle let short bar stubs at nodes form regions of their own.
-    c.rg_smoothness_deg = 15.6f;
+    c.rg_smoothness_deg = 17.5f;
     c.rg_curvature_threshold = 0.055f;
-    c.rg_min_cluster_size = 6;
+    c.rg_min_cluster_size = 5;
     c.bar_max_width = 0.455f;
     c.support_min_width = 0.45f;
     // Broad planar regions off the support plane that fill less than 95 % of their rectangle are
     // lattice faces (one fills about a quarter), not walls or plates.
     c.support_min_fill = 0.95f;
-    c.planarity_max = 0.061f;
-    c.coplanar_tolerance = 0.095f;
-    c.linear_max = 0.05f;
+    c.planarity_max = 0.053f;
+    c.coplanar_tolerance = 0.07f;
+    c.linear_max = 0.07f;
     c.vote_rounds = 3;
+    // A real sensor's scans (docs/sensor.md): returns blended between a bar's edge and what lies
+    // behind it float in the air; dropped before every stage they neither join a bar's region nor
+    // pull its neighbours' normals (seg/mixed_pixels.hpp). Points in no region within 3 cm of the
+    // support plane are ground next to a bar's foot, whose neighbourhoods straddle both.
+    c.mixed_pixel_filter = true;
+    c.ground_snap = 0.03f;
     // The regions and the clutter components already decide what is structure; the density
-    // filter is left to drop isolated returns (no other structure point within 0.31 m).
-    c.density_radius = 0.31f;
+    // filter is left to drop isolated returns (no other structure point within 0.77 m).
+    c.density_radius = 0.77f;
     c.density_min_neighbours = 1;
   } else {
     std::string names;

@@ -50,10 +50,11 @@ TEST(DecisionsUnchanged, SimulatedOrthoTestScans) {
   fs::remove_all(dir);
   const Case cases[] = {
       // hybrid's rows were recomputed once when the paper presets changed on purpose to follow the
-      // authors' implementation (docs/peer-rs-seg.md); improved's rows are still the originals.
-      {true, "improved", 0, 33968, 4615040676917057107ull},
+      // authors' implementation (docs/peer-rs-seg.md); improved's rows were recomputed once when
+      // improved was re-tuned on purpose for the realistic sensor (docs/mixed-pixels.md).
+      {true, "improved", 0, 33941, 10492005436712990770ull},
       {true, "hybrid", 1, 20630, 12763575511554044765ull},
-      {false, "improved", 0, 33989, 16226743041879611384ull},
+      {false, "improved", 0, 33985, 6427142530655237628ull},
       {false, "hybrid", 1, 22951, 77291248717630370ull},
   };
   // TRUSSSEG_PRINT_DECISIONS=1 prints the numbers instead of checking them (how they were made).
