@@ -9,6 +9,7 @@
 #include "trussseg/core/error.hpp"
 #include "trussseg/core/coordinates.hpp"
 #include "trussseg/seg/density_filter.hpp"
+#include "trussseg/seg/mixed_pixels.hpp"
 #include "trussseg/seg/normals.hpp"
 #include "trussseg/seg/ransac_plane.hpp"
 #include "trussseg/seg/region_growing.hpp"
@@ -273,6 +274,11 @@ std::vector<RegionKind> classify_regions(const AnalyticalConfig& c, std::span<co
 void propagate_votes(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points,
                      const std::vector<std::uint8_t>& valid, const FineNeighbourhoods& f, const AnalyticalResult& res,
                      std::vector<std::int8_t>& vote) {
+  // Next to a bar's foot a ground point's neighbourhood straddles ground and bar, so it joins no
+  // region and the vote would call it structure: close to the support plane it is background.
+  if (c.ground_snap > 0 && res.plane_found)
+    for (std::size_t i = 0; i < points.size(); ++i)
+      if (valid[i] && res.region[i] < 0 && std::abs(plane_distance(res.plane, points[i])) <= c.ground_snap) vote[i] = 0;
   std::vector<std::int32_t> pending;
   for (std::size_t i = 0; i < points.size(); ++i)
     if (valid[i] && vote[i] < 0) pending.push_back(std::int32_t(i));
@@ -447,6 +453,16 @@ AnalyticalResult AnalyticalSegmenter::segment(std::span<const Eigen::Vector3f> p
   // (and the padded range image too); any other layout is unorganized.
   const bool organized = width > 0 && height > 1 && std::size_t(width) * height == points.size();
   const int w = organized ? int(width) : 0, h = organized ? int(height) : 0;
+  std::vector<Eigen::Vector3f> kept;
+  if (config_.mixed_pixel_filter && organized) {
+    // Mixed pixels become no-return points for every stage (so background), on the full image
+    // before row_step picks rows: a mixed pixel's neighbours are those of the full image.
+    const std::vector<std::uint8_t> mixed = find_mixed_pixels(points, w, h, config_.mixed_pixels);
+    kept.assign(points.begin(), points.end());
+    for (std::size_t i = 0; i < kept.size(); ++i)
+      if (mixed[i]) kept[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+    points = kept;
+  }
   if (config_.row_step > 1 && organized && h >= 2 * config_.row_step) return segment_every_nth_row(config_, points, w, h);
   return segment_all_rows(config_, points, w, h);
 }

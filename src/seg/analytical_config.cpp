@@ -113,7 +113,11 @@ AnalyticalConfig analytical_config_for_mode(AnalyticalMode mode) {
   // Every second row of the range image (see row_step): an OS1-128's image becomes a square
   // grid of 0.7 deg, and every stage does half the work. The values below were searched for it
   // (`trussseg tune`, docs in README "Analytical segmentation") on 40 ortho-test + 40
-  // crossed-test scans of their own seed (77), never on the test sets, and rounded.
+  // crossed-test scans of their own seed (77), never on the test sets, and rounded; then re-tuned
+  // for the realistic OS1-128 (docs/mixed-pixels.md) on 30 + 30 realistic validation scans
+  // (seeds 100-109, scans 20, 50, 80): normals_max_distance, rg_smoothness_deg,
+  // rg_min_cluster_size, planarity_max, coplanar_tolerance, linear_max, density_radius and the
+  // two realism stages below.
   c.row_step = 2;
   c.voxel_leaf = 0.15f;
   c.ransac.distance_threshold = 0.49f;
@@ -122,23 +126,29 @@ AnalyticalConfig analytical_config_for_mode(AnalyticalMode mode) {
   c.normals.k = 8;
   c.normals.window = 2;
   c.normals.window_candidates = 0;
-  c.normals.max_distance = 0.85f;
+  c.normals.max_distance = 1.2f;
   // Small regions and a loose angle let short bar stubs at nodes form regions of their own.
-  c.region_growing.smoothness_deg = 15.6f;
+  c.region_growing.smoothness_deg = 17.5f;
   c.region_growing.curvature_threshold = 0.055f;
-  c.region_growing.min_cluster_size = 6;
+  c.region_growing.min_cluster_size = 5;
   c.bar_max_width = 0.455f;
   c.support_min_width = 0.45f;
   // Broad planar regions off the support plane that fill less than 95 % of their rectangle are
   // lattice faces (one fills about a quarter), not walls or plates.
   c.support_min_fill = 0.95f;
-  c.planarity_max = 0.061f;
-  c.coplanar_tolerance = 0.095f;
-  c.linear_max = 0.05f;
+  c.planarity_max = 0.053f;
+  c.coplanar_tolerance = 0.07f;
+  c.linear_max = 0.07f;
   c.vote_rounds = 3;
+  // A real sensor's scans (docs/sensor.md): returns blended between a bar's edge and what lies
+  // behind it float in the air; dropped before every stage they neither join a bar's region nor
+  // pull its neighbours' normals (seg/mixed_pixels.hpp). Points in no region within 3 cm of the
+  // support plane are ground next to a bar's foot, whose neighbourhoods straddle both.
+  c.mixed_pixel_filter = true;
+  c.ground_snap = 0.03f;
   // The regions and the clutter components already decide what is structure; the density
-  // filter is left to drop isolated returns (no other structure point within 0.31 m).
-  c.density_filter.radius = 0.31f;
+  // filter is left to drop isolated returns (no other structure point within 0.77 m).
+  c.density_filter.radius = 0.77f;
   c.density_filter.min_neighbours = 1;
   return c;
 }
@@ -200,6 +210,11 @@ void validate(const AnalyticalConfig& c) {
   factor(c.ground_like_slab_factor, "ground_like_slab_factor");
   factor(c.vote_ground_factor, "vote_ground_factor");
   length(c.fill_cell, "fill_cell", 100.0f);
+  if (!(c.ground_snap >= 0) || !std::isfinite(c.ground_snap)) fail("ground_snap", "must be >= 0");
+  positive(c.mixed_pixels.min_step, "mixed_min_step");
+  if (!(c.mixed_pixels.range_step >= 0 && c.mixed_pixels.range_step <= 1)) fail("mixed_range_step", "must be in [0, 1]");
+  if (!(c.mixed_pixels.flat_ratio >= 0 && c.mixed_pixels.flat_ratio <= 1)) fail("mixed_flat_ratio", "must be in [0, 1]");
+  positive(c.mixed_pixels.max_gap, "mixed_max_gap");
 }
 
 
@@ -266,6 +281,13 @@ const std::vector<AnalyticalConfigField>& analytical_config_fields() {
       {"vote_ground_factor", FIELD(vote_ground_factor),
        "improved: vote: ... and within this many coplanar_tolerance of the plane (then the majority decides)"},
       {"fill_cell", FIELD(fill_cell), "improved: cell side of the support_min_fill grid (m)"},
+      {"ground_snap", FIELD(ground_snap), "improved: points in no region within this distance of the support plane are background (m; 0 = off)"},
+      {"mixed_pixel_filter", FIELD(mixed_pixel_filter),
+       "organized input: drop mixed pixels (between a bar's edge and the background) before every stage"},
+      {"mixed_min_step", FIELD(mixed_pixels.min_step), "mixed pixels: both range steps around one exceed this (m) ..."},
+      {"mixed_range_step", FIELD(mixed_pixels.range_step), "mixed pixels: ... plus this times its range (m per m)"},
+      {"mixed_flat_ratio", FIELD(mixed_pixels.flat_ratio), "mixed pixels: a side is flat where the next step is below this fraction"},
+      {"mixed_max_gap", FIELD(mixed_pixels.max_gap), "mixed pixels: the two neighbours lie at most this far apart in range (m)"},
   };
   return f;
 }

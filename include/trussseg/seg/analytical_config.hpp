@@ -13,6 +13,7 @@
 
 #include "trussseg/seg/cluster_checks.hpp"
 #include "trussseg/seg/density_filter.hpp"
+#include "trussseg/seg/mixed_pixels.hpp"
 #include "trussseg/seg/normals.hpp"
 #include "trussseg/seg/ransac_plane.hpp"
 #include "trussseg/seg/region_growing.hpp"
@@ -126,6 +127,15 @@ struct AnalyticalConfig {
   /// Drop connected groups of structure points dominated by regions that cannot be bar faces
   /// (trees: trunk plus broad canopy facets). See analytical.cpp.
   bool component_filter = true;
+  /// Points in no region lying within this distance (m) of the support plane are background
+  /// before the neighbour vote (0 = off). Next to a bar's foot a ground point's neighbourhood
+  /// straddles ground and bar, so it joins no region and the vote would call it structure.
+  float ground_snap = 0.0f;
+  /// Organized input: before every stage, drop the mixed pixels of the range image (returns that
+  /// float between a bar's edge and what lies behind it; seg/mixed_pixels.hpp): they join no
+  /// neighbourhood and are background. The mixed_* keys are mixed_pixels' fields.
+  bool mixed_pixel_filter = false;
+  MixedPixelConfig mixed_pixels;  ///< the mixed_* keys
 
   // The improved mode's geometric constants (fixed numbers in analytical.cpp before; these
   // defaults are those numbers, so every decision is as it was).
