@@ -5,6 +5,8 @@
 #include <bit>
 #include <cstring>
 #include <limits>
+#include <sstream>
+#include <type_traits>
 #include <string>
 #include <vector>
 
@@ -92,22 +94,46 @@ void write_ascii(std::ostream& os, const PointCloud& cloud) {
   os.write(buf.data(), std::streamsize(buf.size()));
 }
 
-void write_binary(std::ostream& os, const PointCloud& cloud) {
+std::size_t point_bytes(const PointCloud& cloud) {
   std::size_t point_size = 0;
   for (const auto& f : cloud.fields) point_size += std::size_t(f.spec.bytes_per_point());
+  return point_size;
+}
+
+// Points [b, e) interleaved (point-major, fields in file order) into dst. The copy of one element
+// has a size known at compile time for the common sizes, so that it is a move, not a call to memcpy
+// per element (a scan of 131 k points and 5 fields made 655 k calls).
+void interleave(const PointCloud& cloud, std::size_t b, std::size_t e, std::size_t point_size, std::uint8_t* dst) {
+  std::size_t offset = 0;
+  for (const auto& f : cloud.fields) {
+    const std::size_t bpp = std::size_t(f.spec.bytes_per_point());
+    auto copy = [&]<std::size_t kSize>(std::integral_constant<std::size_t, kSize>) {
+      const std::size_t size = kSize ? kSize : bpp;
+      const std::uint8_t* src = f.bytes.data() + b * size;
+      std::uint8_t* out = dst + offset;
+      for (std::size_t i = b; i < e; ++i, src += size, out += point_size) std::memcpy(out, src, size);
+    };
+    switch (bpp) {
+      case 1: copy(std::integral_constant<std::size_t, 1>{}); break;
+      case 2: copy(std::integral_constant<std::size_t, 2>{}); break;
+      case 4: copy(std::integral_constant<std::size_t, 4>{}); break;
+      case 8: copy(std::integral_constant<std::size_t, 8>{}); break;
+      default: copy(std::integral_constant<std::size_t, 0>{}); break;
+    }
+    offset += bpp;
+  }
+}
+
+// Streamed in chunks of about 1 MiB, so that writing a large cloud costs no second copy of it.
+void write_binary(std::ostream& os, const PointCloud& cloud) {
+  const std::size_t point_size = point_bytes(cloud);
   const std::size_t n = cloud.size();
   const std::size_t chunk = std::max<std::size_t>(1, (std::size_t(1) << 20) / point_size);
   std::vector<std::uint8_t> buf;
   for (std::size_t b = 0; b < n; b += chunk) {
     const std::size_t e = std::min(n, b + chunk);
     buf.resize((e - b) * point_size);
-    std::size_t offset = 0;
-    for (const auto& f : cloud.fields) {
-      const std::size_t bpp = std::size_t(f.spec.bytes_per_point());
-      for (std::size_t i = b; i < e; ++i)
-        std::memcpy(buf.data() + (i - b) * point_size + offset, f.bytes.data() + i * bpp, bpp);
-      offset += bpp;
-    }
+    interleave(cloud, b, e, point_size, buf.data());
     os.write(reinterpret_cast<const char*>(buf.data()), std::streamsize(buf.size()));
   }
 }
@@ -150,6 +176,27 @@ const char* to_string(PcdEncoding e) {
     case PcdEncoding::BinaryCompressed: return "binary_compressed";
   }
   return "binary";
+}
+
+std::vector<std::uint8_t> encode_pcd(const PointCloud& cloud, PcdEncoding encoding, const std::string& name) {
+  check_cloud(cloud, name);
+  const std::string h = header(cloud, encoding);
+  std::vector<std::uint8_t> out;
+  if (encoding == PcdEncoding::Binary) {
+    // Straight into the file's buffer: no stream, no chunks.
+    const std::size_t point_size = point_bytes(cloud);
+    out.resize(h.size() + cloud.size() * point_size);
+    std::memcpy(out.data(), h.data(), h.size());
+    interleave(cloud, 0, cloud.size(), point_size, out.data() + h.size());
+    return out;
+  }
+  std::ostringstream os;
+  os.write(h.data(), std::streamsize(h.size()));
+  if (encoding == PcdEncoding::Ascii) write_ascii(os, cloud);
+  else write_compressed(os, cloud, name);
+  const std::string s = std::move(os).str();
+  out.assign(s.begin(), s.end());
+  return out;
 }
 
 void write_pcd(const PointCloud& cloud, const std::filesystem::path& path, PcdEncoding encoding) {

@@ -402,7 +402,8 @@ DatasetResult generate_dataset(const DatasetOptions& o, const std::filesystem::p
       rec.index = index;
       rec.file = scan_file_name(index);
       const std::filesystem::path path = dir / rec.file;
-      std::optional<ManifestEntry> have = entry_of(path);
+      // Only a file the manifests list can be a finished scan: any other is rewritten unread.
+      std::optional<ManifestEntry> have = manifest.count(rec.file) ? entry_of(path) : std::nullopt;
       rec.resumed = have && matches(manifest, rec.file, *have);
       rec.scene_seed = o.scene.redraw_per_scan ? scan_seed(o.seed, index, ScanStream::Scene) : shared_scene_seed(o.seed);
       std::optional<Scene> own;
@@ -416,9 +417,13 @@ DatasetResult generate_dataset(const DatasetOptions& o, const std::filesystem::p
         } else {
           shared_caster->scan(o.sensor, rec.pose.transform(), scan_seed(o.seed, index, ScanStream::Noise), scan);
         }
-        write_pcd(scan_to_cloud(scan, o.organized), path, o.encoding);
-        have = entry_of(path);
-        if (!have) throw InputError(path.string() + ": cannot read back the scan just written");
+        // The manifest's entry is that of the bytes in memory, the very bytes the file receives
+        // (write_file_atomically renames only a complete, good write): no reading back.
+        const std::vector<std::uint8_t> bytes = encode_pcd(scan_to_cloud(scan, o.organized), o.encoding, path.string());
+        write_file_atomically(path, [&](std::ostream& out) {
+          out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+        });
+        have = ManifestEntry{bytes.size(), content_hash(bytes)};
         ++written;
       } else {
         ++resumed;

@@ -193,6 +193,89 @@ RayHit RayCaster::cast(const Eigen::Vector3f& origin, const Eigen::Vector3f& dir
   return out;
 }
 
+namespace {
+
+// The trigonometry of a scan's ray directions, per column (azimuth) and per row (elevation).
+struct RayTables {
+  std::vector<float> cos_az, sin_az, cos_el, sin_el;
+  void fill(const SensorModel& sensor) {
+    constexpr float kDeg = std::numbers::pi_v<float> / 180.0f;
+    const int h = sensor.channels(), w = sensor.horizontal_steps;
+    cos_az.resize(w), sin_az.resize(w), cos_el.resize(h), sin_el.resize(h);
+    for (int c = 0; c < w; ++c) {
+      const float az = sensor.azimuth_deg(c) * kDeg;
+      cos_az[c] = std::cos(az), sin_az[c] = std::sin(az);
+    }
+    for (int r = 0; r < h; ++r) {
+      const float el = sensor.vertical_angles_deg[r] * kDeg;
+      cos_el[r] = std::cos(el), sin_el[r] = std::sin(el);
+    }
+  }
+  /// The unit direction of ray (r, c) in the sensor frame.
+  Eigen::Vector3f local(int r, int c) const { return {cos_el[r] * cos_az[c], cos_el[r] * sin_az[c], sin_el[r]}; }
+};
+
+// One lane of a packet: the ray of (row, col), or a hole (row < 0) that the packet leaves empty.
+struct Lane {
+  std::int32_t row, col;
+};
+
+// The lanes of packets of 16 that cover an h x w range image in tiles of `rows` x (16 / rows).
+// With `holes`, a tile cut by the image's border keeps its shape (its missing rays are empty lanes);
+// without, the rays follow each other in tile order and a packet may span two tiles. (The two
+// scans keep the packing each had: a ray's result may depend on the packet it travels in.)
+void tile_lanes(int h, int w, int rows, bool holes, std::vector<Lane>& lanes) {
+  const int cols = 16 / rows;
+  lanes.clear();
+  for (int r0 = 0; r0 < h; r0 += rows)
+    for (int c0 = 0; c0 < w; c0 += cols)
+      for (int k = 0; k < 16; ++k) {
+        const int r = r0 + k / cols, c = c0 + k % cols;
+        if (r < h && c < w) lanes.push_back({r, c});
+        else if (holes) lanes.push_back({-1, -1});
+      }
+}
+
+// Casts rays in packets of 16, the one place that sets up Embree's packets. `make(i, org, dir)`
+// fills ray i's origin and direction (scene frame) and returns false for an empty lane;
+// `done(i, rh, k)` reads ray i's result from lane k of the packet (geomID RTC_INVALID_GEOMETRY_ID:
+// a miss). Empty lanes are never passed to `done`.
+template <typename Make, typename Done>
+void cast_packets(RTCScene scene, std::size_t n, float t_far, Make&& make, Done&& done) {
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // neighbouring rays of a tile traverse alike
+  alignas(64) RTCRayHit16 rh;
+  alignas(64) int valid[16];
+  Eigen::Vector3f org, dir;
+  for (std::size_t b = 0; b < n; b += 16) {
+    for (int k = 0; k < 16; ++k) {
+      const bool in = b + k < n && make(b + k, org, dir);
+      valid[k] = in ? -1 : 0;
+      if (!in) org.setZero(), dir = Eigen::Vector3f::UnitX();
+      rh.ray.org_x[k] = org.x();
+      rh.ray.org_y[k] = org.y();
+      rh.ray.org_z[k] = org.z();
+      rh.ray.dir_x[k] = dir.x();
+      rh.ray.dir_y[k] = dir.y();
+      rh.ray.dir_z[k] = dir.z();
+      rh.ray.tnear[k] = 0.0f;
+      rh.ray.tfar[k] = t_far;
+      rh.ray.time[k] = 0.0f;
+      rh.ray.mask[k] = 0xFFFFFFFFu;  // see RayCaster::cast()
+      rh.ray.id[k] = static_cast<unsigned>(k);
+      rh.ray.flags[k] = 0;
+      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect16(valid, scene, &context, &rh);
+    for (int k = 0; k < 16 && b + k < n; ++k)
+      if (valid[k]) done(b + k, rh, k);
+  }
+}
+
+}  // namespace
+
 void RayCaster::scan(const SensorModel& sensor, const Eigen::Isometry3f& pose, std::uint64_t noise_seed, Scan& out) const {
   validate_sensor_model(sensor, "sensor '" + sensor.name + "'");
   if (sensor.realistic()) {
@@ -207,84 +290,42 @@ void RayCaster::scan(const SensorModel& sensor, const Eigen::Isometry3f& pose, s
   out.points.resize(std::size_t(w) * h);
   out.labels.resize(std::size_t(w) * h);
 
-  constexpr float kDeg = std::numbers::pi_v<float> / 180.0f;
-  thread_local std::vector<float> cos_az, sin_az;
-  cos_az.resize(w);
-  sin_az.resize(w);
-  for (int c = 0; c < w; ++c) {
-    const float az = sensor.azimuth_deg(c) * kDeg;
-    cos_az[c] = std::cos(az);
-    sin_az[c] = std::sin(az);
-  }
+  thread_local RayTables tables;
+  tables.fill(sensor);
   const Eigen::Matrix3f R = pose.linear();
   const Eigen::Vector3f o = pose.translation();
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const float sigma = sensor.range_noise_sigma;
-
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;  // neighbouring rays of a row traverse alike
-  alignas(64) RTCRayHit16 rh;
-  alignas(64) int valid[16];
-  alignas(64) float local[3][16];
   float pair[2] = {0, 0};
   std::size_t pair_of = ~std::size_t(0);
-
-  thread_local std::vector<float> cos_el, sin_el;
-  cos_el.resize(h);
-  sin_el.resize(h);
-  for (int r = 0; r < h; ++r) {
-    const float el = sensor.vertical_angles_deg[r] * kDeg;
-    cos_el[r] = std::cos(el);
-    sin_el[r] = std::sin(el);
-  }
 
   // Packets are tiles of the range image, rows x (16 / rows), shaped to span the smallest angle
   // for this sensor's channel and azimuth spacing: the tighter a packet's cone of directions, the
   // more of the BVH its rays share (4 x 4 on an OS1-128 casts 30 % faster than 1 x 16).
   const float dv = h > 1 ? (sensor.vertical_angles_deg.front() - sensor.vertical_angles_deg.back()) / float(h - 1) : 0.0f;
   const float dh = sensor.horizontal_fov_deg / float(w);
-  int kTileRows = 1;
+  int tile_rows = 1;
   for (int rows = 2; rows <= 16 && rows <= h; rows *= 2)
-    if (std::max(rows * dv, (16 / rows) * dh) < std::max(kTileRows * dv, (16 / kTileRows) * dh)) kTileRows = rows;
-  const int kTileCols = 16 / kTileRows;
-  int row_of[16], col_of[16];
-  for (int r0 = 0; r0 < h; r0 += kTileRows) {
-    for (int c0 = 0; c0 < w; c0 += kTileCols) {
-      for (int k = 0; k < 16; ++k) {
-        const int r = r0 + k / kTileCols, c = c0 + k % kTileCols;
-        const bool in = r < h && c < w;
-        row_of[k] = in ? r : r0;
-        col_of[k] = in ? c : c0;
-        valid[k] = in ? -1 : 0;
-        local[0][k] = cos_el[row_of[k]] * cos_az[col_of[k]];
-        local[1][k] = cos_el[row_of[k]] * sin_az[col_of[k]];
-        local[2][k] = sin_el[row_of[k]];
-        const Eigen::Vector3f d = R * Eigen::Vector3f(local[0][k], local[1][k], local[2][k]);
-        rh.ray.org_x[k] = o.x();
-        rh.ray.org_y[k] = o.y();
-        rh.ray.org_z[k] = o.z();
-        rh.ray.dir_x[k] = d.x();
-        rh.ray.dir_y[k] = d.y();
-        rh.ray.dir_z[k] = d.z();
-        rh.ray.tnear[k] = 0.0f;
-        rh.ray.tfar[k] = sensor.max_range;
-        rh.ray.time[k] = 0.0f;
-        rh.ray.mask[k] = 0xFFFFFFFFu;  // see cast()
-        rh.ray.id[k] = static_cast<unsigned>(k);
-        rh.ray.flags[k] = 0;
-        rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-      }
-      rtcIntersect16(valid, impl_->scene, &context, &rh);
-      for (int k = 0; k < 16; ++k) {
-        if (!valid[k]) continue;
-        const std::size_t idx = std::size_t(row_of[k]) * w + col_of[k];
+    if (std::max(rows * dv, (16 / rows) * dh) < std::max(tile_rows * dv, (16 / tile_rows) * dh)) tile_rows = rows;
+  thread_local std::vector<Lane> lanes;
+  tile_lanes(h, w, tile_rows, true, lanes);
+  cast_packets(
+      impl_->scene, lanes.size(), sensor.max_range,
+      [&](std::size_t i, Eigen::Vector3f& org, Eigen::Vector3f& dir) {
+        const Lane l = lanes[i];
+        if (l.row < 0) return false;
+        org = o;
+        dir = R * tables.local(l.row, l.col);
+        return true;
+      },
+      [&](std::size_t i, const RTCRayHit16& rh, int k) {
+        const Lane l = lanes[i];
+        const std::size_t idx = std::size_t(l.row) * w + l.col;
         const float t = rh.ray.tfar[k];
         if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID || t < sensor.min_range) {
           out.points[idx] = Eigen::Vector3f::Constant(nan);
           out.labels[idx] = 0;
-          continue;
+          return;
         }
         float range = t;
         if (sigma > 0.0f) {
@@ -295,11 +336,9 @@ void RayCaster::scan(const SensorModel& sensor, const Eigen::Isometry3f& pose, s
           }
           range += sigma * pair[idx & 1];
         }
-        out.points[idx] = Eigen::Vector3f(local[0][k], local[1][k], local[2][k]) * range;
+        out.points[idx] = tables.local(l.row, l.col) * range;
         out.labels[idx] = labels_[rh.hit.primID[k]];
-      }
-    }
-  }
+      });
 }
 
 namespace {
@@ -317,49 +356,13 @@ struct RayResult {
   float cos_in;
 };
 
-// Casts rays in packets of 16; `make(i, org, dir)` fills ray i's origin and direction (scene frame),
-// `done(i, result)` takes its result. Misses come back with prim = kNoHit.
-template <typename Make, typename Done>
-void cast_batch(RTCScene scene, std::size_t n, float t_far, Make&& make, Done&& done) {
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-  context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  alignas(64) RTCRayHit16 rh;
-  alignas(64) int valid[16];
-  Eigen::Vector3f org, dir;
-  for (std::size_t b = 0; b < n; b += 16) {
-    for (int k = 0; k < 16; ++k) {
-      const bool in = b + k < n;
-      valid[k] = in ? -1 : 0;
-      if (in) make(b + k, org, dir);
-      else org.setZero(), dir = Eigen::Vector3f::UnitX();
-      rh.ray.org_x[k] = org.x();
-      rh.ray.org_y[k] = org.y();
-      rh.ray.org_z[k] = org.z();
-      rh.ray.dir_x[k] = dir.x();
-      rh.ray.dir_y[k] = dir.y();
-      rh.ray.dir_z[k] = dir.z();
-      rh.ray.tnear[k] = 0.0f;
-      rh.ray.tfar[k] = t_far;
-      rh.ray.time[k] = 0.0f;
-      rh.ray.mask[k] = 0xFFFFFFFFu;
-      rh.ray.id[k] = static_cast<unsigned>(k);
-      rh.ray.flags[k] = 0;
-      rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-    }
-    rtcIntersect16(valid, scene, &context, &rh);
-    for (int k = 0; k < 16 && b + k < n; ++k) {
-      RayResult r{std::numeric_limits<float>::infinity(), RayHit::kNoHit, 0.0f};
-      if (rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID) {
-        const Eigen::Vector3f ng(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]);
-        const Eigen::Vector3f d(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
-        const float nn = ng.norm() * d.norm();
-        r = {rh.ray.tfar[k], rh.hit.primID[k], nn > 0 ? std::abs(ng.dot(d)) / nn : 0.0f};
-      }
-      done(b + k, r);
-    }
-  }
+// Lane k of a packet as a RayResult; a miss comes back with prim = kNoHit.
+RayResult ray_result(const RTCRayHit16& rh, int k) {
+  if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) return {std::numeric_limits<float>::infinity(), RayHit::kNoHit, 0.0f};
+  const Eigen::Vector3f ng(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]);
+  const Eigen::Vector3f d(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
+  const float nn = ng.norm() * d.norm();
+  return {rh.ray.tfar[k], rh.hit.primID[k], nn > 0 ? std::abs(ng.dot(d)) / nn : 0.0f};
 }
 
 }  // namespace
@@ -379,19 +382,10 @@ void RayCaster::scan_realistic(const SensorModel& sensor, const Eigen::Isometry3
 
   // Ray frames in the sensor frame: direction d and its tangents u (azimuth increasing) and v
   // (elevation increasing) per row and column.
-  thread_local std::vector<float> cos_az, sin_az, cos_el, sin_el;
-  cos_az.resize(w), sin_az.resize(w), cos_el.resize(h), sin_el.resize(h);
-  for (int c = 0; c < w; ++c) {
-    const float az = sensor.azimuth_deg(c) * kDeg;
-    cos_az[c] = std::cos(az), sin_az[c] = std::sin(az);
-  }
-  for (int r = 0; r < h; ++r) {
-    const float el = sensor.vertical_angles_deg[r] * kDeg;
-    cos_el[r] = std::cos(el), sin_el[r] = std::sin(el);
-  }
-  auto local_dir = [&](int r, int c) {
-    return Eigen::Vector3f(cos_el[r] * cos_az[c], cos_el[r] * sin_az[c], sin_el[r]);
-  };
+  thread_local RayTables tables;
+  tables.fill(sensor);
+  const std::vector<float>&cos_az = tables.cos_az, &sin_az = tables.sin_az, &cos_el = tables.cos_el, &sin_el = tables.sin_el;
+  auto local_dir = [&](int r, int c) { return tables.local(r, c); };
 
   // Each column's pose: the scan's pose, moved along the sweep's motion to the column's firing time.
   thread_local std::vector<Eigen::Matrix3f> col_R;
@@ -414,29 +408,22 @@ void RayCaster::scan_realistic(const SensorModel& sensor, const Eigen::Isometry3
   auto R_of = [&](int c) -> const Eigen::Matrix3f& { return moving ? col_R[c] : R0; };
   auto o_of = [&](int c) -> const Eigen::Vector3f& { return moving ? col_o[c] : o0; };
 
-  // Pass 1: the centre rays, in 4 x 4 tiles as in the clean scan.
+  // Pass 1: the centre rays, in 4 x 4 tiles (2 x 8 or 1 x 16 on sensors of fewer channels).
   thread_local std::vector<RayResult> centre;
-  thread_local std::vector<std::uint32_t> order;
+  thread_local std::vector<Lane> lanes;
   centre.resize(n);
-  order.resize(n);
-  {
-    const int tile_rows = h >= 4 ? 4 : h >= 2 ? 2 : 1, tile_cols = 16 / tile_rows;
-    std::size_t k = 0;
-    for (int r0 = 0; r0 < h; r0 += tile_rows)
-      for (int c0 = 0; c0 < w; c0 += tile_cols)
-        for (int i = 0; i < 16; ++i) {
-          const int r = r0 + i / tile_cols, c = c0 + i % tile_cols;
-          if (r < h && c < w) order[k++] = std::uint32_t(r) * w + c;
-        }
-  }
-  cast_batch(
+  tile_lanes(h, w, h >= 4 ? 4 : h >= 2 ? 2 : 1, false, lanes);
+  cast_packets(
       impl_->scene, n, sensor.max_range,
       [&](std::size_t i, Eigen::Vector3f& org, Eigen::Vector3f& dir) {
-        const int r = int(order[i] / w), c = int(order[i] % w);
-        org = o_of(c);
-        dir = R_of(c) * local_dir(r, c);
+        const Lane l = lanes[i];
+        org = o_of(l.col);
+        dir = R_of(l.col) * local_dir(l.row, l.col);
+        return true;
       },
-      [&](std::size_t i, const RayResult& res) { centre[order[i]] = res; });
+      [&](std::size_t i, const RTCRayHit16& rh, int k) {
+        centre[std::size_t(lanes[i].row) * w + lanes[i].col] = ray_result(rh, k);
+      });
 
   // Pass 2: which beams straddle a depth discontinuity within their footprint, and on which side.
   // A beam's footprint spans about alpha = footprint_radius(t) / t around its centre; a surface edge
@@ -567,13 +554,14 @@ void RayCaster::scan_realistic(const SensorModel& sensor, const Eigen::Isometry3
     }
   }
   if (!to_cast.empty()) {
-    cast_batch(
+    cast_packets(
         impl_->scene, to_cast.size(), sensor.max_range,
         [&](std::size_t j, Eigen::Vector3f& org, Eigen::Vector3f& dir) {
           org = sub_org[j];
           dir = sub_dir[j];
+          return true;
         },
-        [&](std::size_t j, const RayResult& res) { sub[to_cast[j]] = res; });
+        [&](std::size_t j, const RTCRayHit16& rh, int k) { sub[to_cast[j]] = ray_result(rh, k); });
   }
 
   // Pass 4: each beam's return: the footprint rule, then dropouts, noise and intensity.

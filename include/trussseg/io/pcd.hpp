@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "trussseg/core/point_cloud.hpp"
 
@@ -33,5 +34,10 @@ PointCloud parse_pcd(const std::uint8_t* data, std::size_t size, const std::stri
 /// ascii writes the shortest text that reads back to the identical float (so round trips are exact).
 void write_pcd(const PointCloud& cloud, const std::filesystem::path& path,
                PcdEncoding encoding = PcdEncoding::Binary);
+
+/// The bytes write_pcd() writes, in memory (for a writer that also hashes them, as the simulator's
+/// manifest does, without reading the file back). `name` is used in messages.
+std::vector<std::uint8_t> encode_pcd(const PointCloud& cloud, PcdEncoding encoding = PcdEncoding::Binary,
+                                     const std::string& name = "<memory>");
 
 }  // namespace trussseg
