@@ -224,17 +224,27 @@ struct Lane {
 // With `holes`, a tile cut by the image's border keeps its shape (its missing rays are empty lanes);
 // without, the rays follow each other in tile order and a packet may span two tiles. (The two
 // scans keep the packing each had: a ray's result may depend on the packet it travels in.)
-void tile_lanes(int h, int w, int rows, bool holes, std::vector<Lane>& lanes) {
-  const int cols = 16 / rows;
-  lanes.clear();
-  for (int r0 = 0; r0 < h; r0 += rows)
-    for (int c0 = 0; c0 < w; c0 += cols)
-      for (int k = 0; k < 16; ++k) {
-        const int r = r0 + k / cols, c = c0 + k % cols;
-        if (r < h && c < w) lanes.push_back({r, c});
-        else if (holes) lanes.push_back({-1, -1});
-      }
-}
+// Built once per shape: each scan of a dataset has the shape of the one before.
+struct TileLanes {
+  int h = -1, w = -1, rows = -1;
+  bool holes = false;
+  std::vector<Lane> lanes;
+
+  const std::vector<Lane>& of(int h_, int w_, int rows_, bool holes_) {
+    if (h_ == h && w_ == w && rows_ == rows && holes_ == holes) return lanes;
+    h = h_, w = w_, rows = rows_, holes = holes_;
+    const int cols = 16 / rows;
+    lanes.clear();
+    for (int r0 = 0; r0 < h; r0 += rows)
+      for (int c0 = 0; c0 < w; c0 += cols)
+        for (int k = 0; k < 16; ++k) {
+          const int r = r0 + k / cols, c = c0 + k % cols;
+          if (r < h && c < w) lanes.push_back({r, c});
+          else if (holes) lanes.push_back({-1, -1});
+        }
+    return lanes;
+  }
+};
 
 // Casts rays in packets of 16, the one place that sets up Embree's packets. `make(i, org, dir)`
 // fills ray i's origin and direction (scene frame) and returns false for an empty lane;
@@ -307,8 +317,8 @@ void RayCaster::scan(const SensorModel& sensor, const Eigen::Isometry3f& pose, s
   int tile_rows = 1;
   for (int rows = 2; rows <= 16 && rows <= h; rows *= 2)
     if (std::max(rows * dv, (16 / rows) * dh) < std::max(tile_rows * dv, (16 / tile_rows) * dh)) tile_rows = rows;
-  thread_local std::vector<Lane> lanes;
-  tile_lanes(h, w, tile_rows, true, lanes);
+  thread_local TileLanes tiles;
+  const std::vector<Lane>& lanes = tiles.of(h, w, tile_rows, true);
   cast_packets(
       impl_->scene, lanes.size(), sensor.max_range,
       [&](std::size_t i, Eigen::Vector3f& org, Eigen::Vector3f& dir) {
@@ -357,7 +367,7 @@ struct RayResult {
 };
 
 // Lane k of a packet as a RayResult; a miss comes back with prim = kNoHit.
-RayResult ray_result(const RTCRayHit16& rh, int k) {
+inline RayResult ray_result(const RTCRayHit16& rh, int k) {
   if (rh.hit.geomID[k] == RTC_INVALID_GEOMETRY_ID) return {std::numeric_limits<float>::infinity(), RayHit::kNoHit, 0.0f};
   const Eigen::Vector3f ng(rh.hit.Ng_x[k], rh.hit.Ng_y[k], rh.hit.Ng_z[k]);
   const Eigen::Vector3f d(rh.ray.dir_x[k], rh.ray.dir_y[k], rh.ray.dir_z[k]);
@@ -410,9 +420,9 @@ void RayCaster::scan_realistic(const SensorModel& sensor, const Eigen::Isometry3
 
   // Pass 1: the centre rays, in 4 x 4 tiles (2 x 8 or 1 x 16 on sensors of fewer channels).
   thread_local std::vector<RayResult> centre;
-  thread_local std::vector<Lane> lanes;
+  thread_local TileLanes tiles;
   centre.resize(n);
-  tile_lanes(h, w, h >= 4 ? 4 : h >= 2 ? 2 : 1, false, lanes);
+  const std::vector<Lane>& lanes = tiles.of(h, w, h >= 4 ? 4 : h >= 2 ? 2 : 1, false);
   cast_packets(
       impl_->scene, n, sensor.max_range,
       [&](std::size_t i, Eigen::Vector3f& org, Eigen::Vector3f& dir) {
@@ -472,7 +482,9 @@ void RayCaster::scan_realistic(const SensorModel& sensor, const Eigen::Isometry3
         // t tan(incidence) a of t (first order; 5 % slack for the second): farther off is an edge.
         const float cos_i = hit_i ? std::max(centre[i].cos_in, 1e-3f) : 1.0f;
         const float slope = hit_i ? 1.05f * t * std::sqrt(std::max(0.0f, 1.0f - cos_i * cos_i)) / cos_i : 0.0f;
-        auto differs = [&](int rq, int cq, float angle) -> int {
+        // The lambdas of this loop are forced inline: called about four times per beam, GCC kept
+        // differs() out of line, and its calls cost more than its work.
+        auto differs = [&](int rq, int cq, float angle) __attribute__((always_inline)) -> int {
           if (rq < 0 || rq >= h) return 0;
           if (cq < 0 || cq >= w) {
             if (!wrap) return 0;
@@ -484,12 +496,12 @@ void RayCaster::scan_realistic(const SensorModel& sensor, const Eigen::Isometry3
           if (!hit_i || std::abs(centre[q].t - t) <= slope * angle + fp.surface_gap) return 0;
           return centre[q].t > t ? 1 : 2;
         };
-        auto row_angle = [&](int rq) {
+        auto row_angle = [&](int rq) __attribute__((always_inline)) {
           return rq < 0 || rq >= h ? 0.0f : std::abs(sensor.vertical_angles_deg[rq] - sensor.vertical_angles_deg[r]) * kDeg;
         };
         // Per side: the first neighbour that differs, and whether this beam's surface is in front of it.
         std::uint8_t sides = 0, front = 0;
-        auto mark = [&](int type, std::uint8_t side) {
+        auto mark = [&](int type, std::uint8_t side) __attribute__((always_inline)) {
           if (!type) return false;
           sides |= side;
           front |= type == 1 ? side : 0;
@@ -587,7 +599,9 @@ void RayCaster::scan_realistic(const SensorModel& sensor, const Eigen::Isometry3
     const float x = x50 - 9.2f * scale;
     return x > 0.0f ? d.reference_reflectivity / (x * x * d.reference_range * d.reference_range) : inf;
   }();
-  for (std::size_t i = 0; i < n; ++i) {
+  for (int r = 0; r < h; ++r)
+  for (int c = 0; c < w; ++c) {
+    const std::size_t i = std::size_t(r) * w + c;
     BeamReturn ret;
     const bool centre_hit = centre[i].prim != RayHit::kNoHit;
     if (next_edge < edge_beams.size() && edge_beams[next_edge] == i) {
@@ -623,7 +637,6 @@ void RayCaster::scan_realistic(const SensorModel& sensor, const Eigen::Isometry3
       }
       range += sigma * pair[i & 1];
     }
-    const int r = int(i / w), c = int(i % w);
     out.points[i] = local_dir(r, c) * range;
     out.labels[i] = ret.label;
     if (sensor.intensity.enabled) out.intensity[i] = sensor.intensity.scale * ret.signal;

@@ -23,13 +23,6 @@ float footprint_radius(const BeamFootprint& fp, float range) {
   return 0.5f * fp.exit_diameter + range * std::tan(0.5f * fp.divergence_deg * std::numbers::pi_v<float> / 180.0f);
 }
 
-float return_signal(float weight, float reflectivity, float cos_incidence, float exponent, float range) {
-  const float c = std::clamp(cos_incidence, 0.0f, 1.0f);
-  const float shade = exponent == 1.0f ? c : std::pow(c, exponent);
-  const float r = std::max(range, 1e-3f);
-  return weight * reflectivity * shade / (r * r);
-}
-
 BeamReturn resolve_footprint(const BeamFootprint& fp, std::vector<SubRayHit>& hits) {
   BeamReturn out;
   if (hits.empty()) return out;
@@ -103,24 +96,6 @@ float detection_probability(const Dropouts& d, float signal) {
   const float x50 = 1.0f + 0.5f * d.width;
   const float scale = 0.5f * d.width / std::log(d.reference_probability / (1.0f - d.reference_probability));
   return 1.0f / (1.0f + std::exp((x - x50) / scale));
-}
-
-float range_sigma(const SensorModel& sensor, float range, float signal) {
-  const RangePrecision& p = sensor.precision;
-  if (!p.enabled()) return sensor.range_noise_sigma;
-  float sigma = p.bands.back().sigma;
-  for (const auto& b : p.bands)
-    if (range <= b.max_range) {
-      sigma = b.sigma;
-      break;
-    }
-  if (p.reflectivity_exponent != 0.0f) {
-    const float apparent = signal * range * range;  // reflectivity x cos(incidence)^e of a full beam
-    const float ratio = apparent > 0.0f ? p.reference_reflectivity / apparent : 1e6f;
-    const float factor = p.reflectivity_exponent == 0.5f ? std::sqrt(ratio) : std::pow(ratio, p.reflectivity_exponent);
-    sigma *= std::clamp(factor, 0.25f, 4.0f);
-  }
-  return sigma;
 }
 
 }  // namespace trussseg

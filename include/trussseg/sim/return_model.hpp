@@ -27,6 +27,8 @@
 // label_tolerance, else label 0: it floats in the air between the surfaces, on neither, and a
 // segmenter cannot call it structure.
 #include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -48,7 +50,13 @@ std::vector<SubRay> footprint_pattern(const BeamFootprint& footprint);
 float footprint_radius(const BeamFootprint& footprint, float range);
 
 /// s = weight x reflectivity x cos_incidence^incidence_exponent / range^2 (range in m).
-float return_signal(float weight, float reflectivity, float cos_incidence, float incidence_exponent, float range);
+/// Inline: the ray caster calls it for every return of a scan.
+inline float return_signal(float weight, float reflectivity, float cos_incidence, float exponent, float range) {
+  const float c = std::clamp(cos_incidence, 0.0f, 1.0f);
+  const float shade = exponent == 1.0f ? c : std::pow(c, exponent);
+  const float r = std::max(range, 1e-3f);
+  return weight * reflectivity * shade / (r * r);
+}
 
 /// A sub-ray that hit something.
 struct SubRayHit {
@@ -75,6 +83,23 @@ float detection_probability(const Dropouts& dropouts, float signal);
 
 /// The range noise sigma (m) of a return at `range` with signal s: the precision band's sigma scaled
 /// by the apparent reflectivity s x range^2 (RangePrecision), or range_noise_sigma when the bands are off.
-float range_sigma(const SensorModel& sensor, float range, float signal);
+/// Inline: the ray caster calls it for every return of a scan.
+inline float range_sigma(const SensorModel& sensor, float range, float signal) {
+  const RangePrecision& p = sensor.precision;
+  if (!p.enabled()) return sensor.range_noise_sigma;
+  float sigma = p.bands.back().sigma;
+  for (const auto& b : p.bands)
+    if (range <= b.max_range) {
+      sigma = b.sigma;
+      break;
+    }
+  if (p.reflectivity_exponent != 0.0f) {
+    const float apparent = signal * range * range;  // reflectivity x cos(incidence)^e of a full beam
+    const float ratio = apparent > 0.0f ? p.reference_reflectivity / apparent : 1e6f;
+    const float factor = p.reflectivity_exponent == 0.5f ? std::sqrt(ratio) : std::pow(ratio, p.reflectivity_exponent);
+    sigma *= std::clamp(factor, 0.25f, 4.0f);
+  }
+  return sigma;
+}
 
 }  // namespace trussseg
