@@ -325,6 +325,33 @@ TEST(SensorRealism, RealisticDatasetsAreDeterministicWhateverTheThreads) {
   EXPECT_GT(returns, z.size() / 2);
 }
 
+// The simulator's speed-ups keep its output: the first scans of ortho-test seed 100 with the
+// realistic and the clean OS1-128, written on two threads, hash as the files of the release before
+// them did (FNV-1a of the bytes that release wrote), and every manifest entry, now hashed from the
+// bytes in memory, matches the file on disk.
+TEST(SensorRealism, ScansAreByteIdenticalToThePreviousRelease) {
+  struct Case {
+    const char* sensor;
+    std::uint64_t hash[2];
+  };
+  const Case cases[] = {{"os1-128", {0xc403f025db2dd060ull, 0xbac2b671ad2b9374ull}},
+                        {"os1-128-ideal", {0x3834dbc6bf224881ull, 0x561bef51cb33d005ull}}};
+  for (const Case& k : cases) {
+    TempDir dir(std::string("release_") + k.sensor);
+    DatasetOptions o;
+    o.scene = load_scene_spec("ortho-test");
+    o.sensor = load_sensor_model(k.sensor);
+    o.seed = 100;
+    o.count = 2;
+    {
+      tbb::global_control two(tbb::global_control::max_allowed_parallelism, 2);
+      generate_dataset(o, dir.path);
+    }
+    for (int i = 0; i < 2; ++i) EXPECT_EQ(fnv1a(dir.path / scan_file_name(i)), k.hash[i]) << k.sensor << " scan " << i;
+    EXPECT_TRUE(verify_dataset(dir.path).empty()) << k.sensor;
+  }
+}
+
 // Tiny sensors (a column or two, a full turn) keep the neighbour search inside the scan.
 TEST(SensorRealism, TinySensorsWithEveryEffect) {
   SensorModel s = load_sensor_model("os1-128");
