@@ -222,9 +222,9 @@ PointCloud Parser::parse(PcdFileInfo* info) {
     else if (t == "U") s.kind = ScalarKind::Uint;
     else fail("field '" + s.name + "': unknown TYPE '" + t + "' (expected I, U or F)");
     const std::uint64_t size = parse_uint("SIZE", h.sizes[i]);
-    if (size != 1 && size != 2 && size != 4 && size != 8)
+    if (!is_scalar_type(ScalarKind::Uint, size))  // the sizes of every kind
       fail("field '" + s.name + "': SIZE " + h.sizes[i] + " is not 1, 2, 4 or 8");
-    if (s.kind == ScalarKind::Float && size != 4 && size != 8)
+    if (!is_scalar_type(s.kind, size))
       fail("field '" + s.name + "': TYPE F needs SIZE 4 or 8, not " + h.sizes[i]);
     s.size = static_cast<int>(size);
     const std::uint64_t count = h.has_counts ? parse_uint("COUNT", h.counts[i]) : 1;

@@ -32,9 +32,7 @@ void check_cloud(const PointCloud& cloud, const std::string& name) {
     });
     if (s.name.empty() || bad_char)
       throw InputError(name + ": field name '" + s.name + "' is empty or contains whitespace or control characters");
-    const bool size_ok = s.kind == ScalarKind::Float ? (s.size == 4 || s.size == 8)
-                                                     : (s.size == 1 || s.size == 2 || s.size == 4 || s.size == 8);
-    if (!size_ok || s.count < 1) throw InputError(name + ": field '" + s.name + "' has an invalid type, size or count");
+    if (!is_scalar_type(s.kind, std::uint64_t(s.size)) || s.count < 1) throw InputError(name + ": field '" + s.name + "' has an invalid type, size or count");
     if (f.bytes.size() != cloud.size() * std::size_t(s.bytes_per_point()))
       throw InputError(name + ": field '" + s.name + "' holds " + std::to_string(f.bytes.size()) + " bytes, not " +
                        std::to_string(cloud.size()) + " points of " + std::to_string(s.bytes_per_point()));

@@ -9,6 +9,7 @@
 #include <bit>
 #include <cstring>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "scalar_text.hpp"
@@ -22,24 +23,13 @@ namespace {
 static_assert(std::endian::native == std::endian::little, "the PLY writer writes binary_little_endian");
 
 const char* ply_type(const FieldSpec& s) {
-  switch (s.kind) {
-    case ScalarKind::Float: return s.size == 8 ? "double" : "float";
-    case ScalarKind::Int:
-      switch (s.size) {
-        case 1: return "char";
-        case 2: return "short";
-        case 4: return "int";
-        default: return "double";
-      }
-    case ScalarKind::Uint:
-      switch (s.size) {
-        case 1: return "uchar";
-        case 2: return "ushort";
-        case 4: return "uint";
-        default: return "double";
-      }
-  }
-  return "double";
+  return visit_scalar(s, [](auto t) -> const char* {
+    using T = decltype(t);
+    if constexpr (sizeof(T) == 8) return "double";  // F8, and the widened I8 and U8
+    else if constexpr (std::is_floating_point_v<T>) return "float";
+    else if constexpr (std::is_signed_v<T>) return sizeof(T) == 1 ? "char" : sizeof(T) == 2 ? "short" : "int";
+    else return sizeof(T) == 1 ? "uchar" : sizeof(T) == 2 ? "ushort" : "uint";
+  });
 }
 
 bool widened(const FieldSpec& s) { return s.kind != ScalarKind::Float && s.size == 8; }

@@ -118,6 +118,8 @@ TEST(PcdFixtures, CommittedFilesMatchTheWriter) {
     const std::string name = std::string("written_") + to_string(e) + ".pcd";
     write_pcd(fixture_cloud(), tmp / name, e);
     compare(name);
+    const std::vector<std::uint8_t> bytes = encode_pcd(fixture_cloud(), e);  // what the simulator writes
+    EXPECT_EQ(std::string(bytes.begin(), bytes.end()), slurp(dir / name)) << name;
     expect_fixture_content(read_pcd(dir / name), name);
   }
   for (bool binary : {false, true}) {

@@ -26,6 +26,12 @@ struct FieldSpec {
   bool operator==(const FieldSpec&) const = default;
 };
 
+/// Whether TYPE `kind` with SIZE `size` is a type visit_scalar() maps (F4, F8, I and U of 1, 2, 4
+/// or 8 bytes): the one rule the readers check and the writers require.
+constexpr bool is_scalar_type(ScalarKind kind, std::uint64_t size) {
+  return kind == ScalarKind::Float ? (size == 4 || size == 8) : (size == 1 || size == 2 || size == 4 || size == 8);
+}
+
 /// Calls f(T{}) with a value of the C++ type that stores the spec's elements (float, double,
 /// std::int8_t ... std::uint64_t): the one place that maps TYPE/SIZE to a type, for every
 /// reader, writer and accessor. A spec that passed the readers' checks always maps; an unchecked
