@@ -3,17 +3,22 @@
 // it libtorch's dense matrix products of the same gathered shapes, the floor that gathers and
 // scatters add to), the two ways of forming gradients, and the whole network. Measures and prints;
 // never a test.
-//   bench_sparse_conv [VOXEL_M=0.05] [SCENE=ortho-test] [SEED=100] [THREADS=0 (libtorch default)]
+//   bench_sparse_conv [VOXEL_M=0.05] [SCENE=ortho-test | FILE.pcd] [SEED=100] [THREADS=0 (libtorch default)] [net]
+// A SCENE simulates scan 0 of world SEED; a FILE.pcd is read instead (e.g. a validation scan).
 #include <torch/torch.h>
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <string>
 #include <unordered_map>
 
+#include <sys/resource.h>
+
+#include "trussseg/io/pcd.hpp"
 #include "trussseg/learn/minkunet.hpp"
 #include "trussseg/learn/sparse/conv.hpp"
 #include "trussseg/learn/voxelize.hpp"
@@ -38,6 +43,25 @@ double best_of(int reps, const std::function<void()>& f) {
     best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
   }
   return best;
+}
+
+/// Processor seconds of this process (every thread): on a shared machine the wall time is a time
+/// share, the processor time is the work itself.
+double cpu_now() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+/// Best wall and best processor time of `reps` runs.
+std::pair<double, double> wall_and_cpu(int reps, const std::function<void()>& f) {
+  double cpu = 1e30;
+  const double wall = best_of(reps, [&] {
+    const double c0 = cpu_now();
+    f();
+    cpu = std::min(cpu, cpu_now() - c0);
+  });
+  return {wall, cpu};
 }
 
 struct Layer {
@@ -82,29 +106,51 @@ int main(int argc, char** argv) {
   const std::string scene_name = argc > 2 ? argv[2] : "ortho-test";
   const std::uint64_t seed = argc > 3 ? std::strtoull(argv[3], nullptr, 10) : 100;
   if (argc > 4 && std::atoi(argv[4]) > 0) torch::set_num_threads(std::atoi(argv[4]));
+  // "net": only the whole network (its peak RSS then is the network's, not the layer tables').
+  const bool net_only = argc > 5 && std::string(argv[5]) == "net";
   torch::manual_seed(0);
 
-  // One OS1-128 scan of the scene's world `seed` (scan 0), in the sensor frame.
-  const SceneSpec spec = load_scene_spec(scene_name);
-  const SensorModel sensor = load_sensor_model("os1-128");
-  const Scene scene = build_scene(spec, shared_scene_seed(seed));
-  const RayCaster caster(scene.mesh);
-  const Eigen::Isometry3f pose = sample_sensor_pose(spec, scene, scan_seed(seed, 0, ScanStream::Pose)).transform();
-  Scan scan;
-  caster.scan(sensor, pose, scan_seed(seed, 0, ScanStream::Noise), scan);
   std::vector<Eigen::Vector3f> points;
-  for (const auto& p : scan.points)
-    if (p.allFinite()) points.push_back(p);
+  const bool from_file = scene_name.size() > 4 && scene_name.ends_with(".pcd");
+  if (from_file) {
+    for (const auto& p : read_pcd(scene_name).positions())
+      if (p.allFinite()) points.push_back(p);
+  } else {
+    // One OS1-128 scan of the scene's world `seed` (scan 0), in the sensor frame.
+    const SceneSpec spec = load_scene_spec(scene_name);
+    const SensorModel sensor = load_sensor_model("os1-128");
+    const Scene scene = build_scene(spec, shared_scene_seed(seed));
+    const RayCaster caster(scene.mesh);
+    const Eigen::Isometry3f pose = sample_sensor_pose(spec, scene, scan_seed(seed, 0, ScanStream::Pose)).transform();
+    Scan scan;
+    caster.scan(sensor, pose, scan_seed(seed, 0, ScanStream::Noise), scan);
+    for (const auto& p : scan.points)
+      if (p.allFinite()) points.push_back(p);
+  }
   const Voxelization v = voxelize(points, voxel);
   std::vector<std::int32_t> c;
   for (const auto& q : v.voxel) c.insert(c.end(), {0, q.x(), q.y(), q.z()});
   const torch::Tensor coords = torch::from_blob(c.data(), {std::int64_t(v.voxel.size()), 4}, torch::kInt32).clone();
-  std::printf("scene %s world %llu, OS1-128 scan 0: %zu returns, %zu voxels of %.3g m; libtorch threads %d\n",
-              scene_name.c_str(), static_cast<unsigned long long>(seed), points.size(), v.voxel.size(), double(voxel),
-              torch::get_num_threads());
+  if (from_file)
+    std::printf("%s: %zu returns, %zu voxels of %.3g m; libtorch threads %d\n", scene_name.c_str(), points.size(),
+                v.voxel.size(), double(voxel), torch::get_num_threads());
+  else
+    std::printf("scene %s world %llu, OS1-128 scan 0: %zu returns, %zu voxels of %.3g m; libtorch threads %d\n",
+                scene_name.c_str(), static_cast<unsigned long long>(seed), points.size(), v.voxel.size(), double(voxel),
+                torch::get_num_threads());
+  // The dense product's throughput on this machine (square-ish shapes of the network's middle),
+  // the floor any gather-GEMM-scatter pass is measured against.
+  {
+    const torch::Tensor a = torch::randn({16384, 128}), b = torch::randn({128, 128});
+    torch::Tensor c = torch::empty({16384, 128});
+    const auto [t, cpu] = wall_and_cpu(10, [&] { at::mm_out(c, a, b); });
+    const double flop = 2.0 * 16384 * 128 * 128;
+    std::printf("dense GEMM 16384 x 128 x 128: best %.2f ms wall (%.1f GFLOP/s), %.2f ms of processor time (%.1f GFLOP per "
+                "processor second)\n", 1e3 * t, flop / t * 1e-9, 1e3 * cpu, flop / cpu * 1e-9);
+  }
 
   // ---- coordinate hash: build + the 27 lookups per voxel of a k3 kernel map.
-  {
+  if (!net_only) {
     std::vector<std::uint64_t> keys;
     for (const auto& q : v.voxel) keys.push_back(sparse::pack_coord(0, q.x(), q.y(), q.z()));
     std::int64_t found = 0;
@@ -144,6 +190,7 @@ int main(int argc, char** argv) {
   }
 
   // ---- kernel maps of the network's shapes, built once per pass.
+  if (!net_only) {
   auto manager = std::make_shared<sparse::CoordinateManager>(coords);
   std::printf("\nkernel maps (built once per forward pass, shared by every layer of the shape and the backward pass):\n");
   for (const Layer& l : kLayers) {
@@ -161,7 +208,7 @@ int main(int argc, char** argv) {
   // and the dense GEMMs of the gathered shapes alone.
   std::printf("\n%-18s %4s %4s %8s | %8s %7s | %8s %8s | %8s %7s | %5s\n", "layer", "cin", "cout", "pairs", "fwd ms",
               "GFLOP/s", "f+b cust", "f+b auto", "GEMM ms", "GFLOP/s", "x");
-  double total_fwd = 0, total_fb = 0, total_gemm = 0;
+  double total_fwd = 0, total_fb = 0, total_gemm = 0, total_flop = 0;
   for (const Layer& l : kLayers) {
     const int lo = l.transposed ? l.in_stride / l.stride : l.in_stride, hi = l.transposed ? l.in_stride : l.in_stride * l.stride;
     const sparse::KernelMap& km = manager->kernel_map(lo, hi, l.kernel);
@@ -192,10 +239,13 @@ int main(int argc, char** argv) {
     total_fwd += l.count * fwd;
     total_fb += l.count * fb_custom;
     total_gemm += l.count * gemm;
+    total_flop += l.count * flop;
   }
-  std::printf("all convolutions of the network (shapes x their counts): forward %.1f ms (GEMMs alone %.1f ms, x%.2f), "
+  std::printf("all convolutions of the network (shapes x their counts, %.1f GFLOP): forward %.1f ms (GEMMs alone %.1f ms, x%.2f), "
               "forward + backward %.1f ms\n",
-              1e3 * total_fwd, 1e3 * total_gemm, total_fwd / total_gemm, 1e3 * total_fb);
+              1e-9 * total_flop, 1e3 * total_fwd, 1e3 * total_gemm, total_fwd / total_gemm, 1e3 * total_fb);
+
+  }
 
   // ---- the whole network: inference, and one training step's forward + backward.
   const torch::Tensor feats = torch::randn({coords.size(0), 1});
@@ -203,14 +253,19 @@ int main(int argc, char** argv) {
   std::get<MinkUNetSpec>(ms.arch).voxel = voxel;
   MinkUNet net(ms);
   net.eval();
-  const double infer = best_of(3, [&] {
+  const auto [infer, infer_cpu] = wall_and_cpu(3, [&] {
     torch::NoGradGuard g;
     net.forward_voxels(coords, feats);
   });
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  std::printf("MinkUNet34C inference %.1f ms wall, %.1f ms of processor time, peak RSS so far %.0f MB\n", 1e3 * infer,
+              1e3 * infer_cpu, double(usage.ru_maxrss) / 1024.0);
+  std::fflush(stdout);
   net.train();
-  const double step = best_of(2, [&] { net.forward_voxels(coords, feats).sum().backward(); });
-  std::printf("MinkUNet34C on the scan's %lld voxels: inference %.1f ms, training forward + backward %.1f ms "
-              "(maps and BatchNorm included)\n",
-              static_cast<long long>(coords.size(0)), 1e3 * infer, 1e3 * step);
+  const auto [step, step_cpu] = wall_and_cpu(2, [&] { net.forward_voxels(coords, feats).sum().backward(); });
+  std::printf("MinkUNet34C on the scan's %lld voxels: inference %.1f ms, training forward + backward %.1f ms wall, "
+              "%.1f ms of processor time (maps and BatchNorm included)\n",
+              static_cast<long long>(coords.size(0)), 1e3 * infer, 1e3 * step, 1e3 * step_cpu);
   return 0;
 }

@@ -11,6 +11,29 @@ namespace {
 
 using torch::Tensor;
 
+/// Rows per parallel chunk of a gather or scatter: enough work (about 64 KiB of floats) that
+/// handing a chunk to another thread costs less than copying it.
+std::int64_t row_grain(std::int64_t channels) { return std::max<std::int64_t>(64, 16384 / std::max<std::int64_t>(channels, 1)); }
+
+/// dst[r] = src[rows[r]] for r < n, into the first n rows of a contiguous buffer (no allocation:
+/// one buffer serves every kernel offset of a pass).
+void gather_rows(const Tensor& src, const Tensor& rows, Tensor& dst) {
+  const std::int64_t n = rows.numel(), c = src.size(1);
+  if (n == 0) return;
+  if (!src.is_cpu()) {
+    at::index_select_out(dst, src, 0, rows);
+    return;
+  }
+  const std::int64_t* idx = rows.data_ptr<std::int64_t>();
+  AT_DISPATCH_FLOATING_TYPES(src.scalar_type(), "gather_rows", [&] {
+    const scalar_t* s = src.data_ptr<scalar_t>();
+    scalar_t* d = dst.data_ptr<scalar_t>();
+    at::parallel_for(0, n, row_grain(c), [&](std::int64_t b, std::int64_t e) {
+      for (std::int64_t r = b; r < e; ++r) std::copy_n(s + idx[r] * c, c, d + r * c);
+    });
+  });
+}
+
 /// out[rows[r]] += values[r] for every r; the rows are distinct (one kernel offset's side of the
 /// pairs), so on the CPU the rows are split between threads without locks.
 void scatter_add_rows(Tensor& out, const Tensor& rows, const Tensor& values) {
@@ -25,7 +48,7 @@ void scatter_add_rows(Tensor& out, const Tensor& rows, const Tensor& values) {
   AT_DISPATCH_FLOATING_TYPES(out.scalar_type(), "scatter_add_rows", [&] {
     scalar_t* o = out.data_ptr<scalar_t>();
     const scalar_t* s = v.data_ptr<scalar_t>();
-    at::parallel_for(0, n, std::max<std::int64_t>(1, 16384 / std::max<std::int64_t>(c, 1)), [&](std::int64_t b, std::int64_t e) {
+    at::parallel_for(0, n, row_grain(c), [&](std::int64_t b, std::int64_t e) {
       for (std::int64_t r = b; r < e; ++r) {
         scalar_t* dst = o + idx[r] * c;
         const scalar_t* src = s + r * c;
@@ -54,16 +77,34 @@ struct Plan {
   bool identity(int u) const { return u == map.identity_offset; }
 };
 
+/// The most pairs of any offset that is gathered (the identity offset is not): the size of the
+/// buffers one pass reuses for every offset.
+std::int64_t max_gathered_pairs(const KernelMap& map) {
+  std::int64_t m = 0;
+  for (int u = 0; u < map.volume(); ++u)
+    if (u != map.identity_offset) m = std::max(m, map.pairs(u));
+  return m;
+}
+
+// Per offset: gather its input rows into one reused buffer, one matrix product into another, and
+// scatter-add the products; nothing is allocated inside the loop, so the time left beside the
+// products is the memory traffic of the gather and the scatter.
 Tensor forward_pass(const Tensor& x, const Tensor& w, const Plan& plan) {
   Tensor out = torch::zeros({plan.rows_out(), w.size(2)}, x.options());
+  const std::int64_t most = max_gathered_pairs(plan.map);
+  Tensor gathered = torch::empty({most, x.size(1)}, x.options()), product = torch::empty({most, w.size(2)}, x.options());
   for (int u = 0; u < plan.map.volume(); ++u) {
     if (plan.identity(u)) {
       out.addmm_(x, w[u]);
       continue;
     }
-    if (plan.map.pairs(u) == 0) continue;
+    const std::int64_t p = plan.map.pairs(u);
+    if (p == 0) continue;
     const OffsetRows r = plan.rows(u);
-    scatter_add_rows(out, r.scatter, x.index_select(0, r.gather).mm(w[u]));
+    Tensor g = gathered.narrow(0, 0, p), prod = product.narrow(0, 0, p);
+    gather_rows(x, r.gather, g);
+    at::mm_out(prod, g, w[u]);
+    scatter_add_rows(out, r.scatter, prod);
   }
   return out;
 }
@@ -97,17 +138,35 @@ class ConvFunction : public torch::autograd::Function<ConvFunction> {
     const bool want_x = ctx->needs_input_grad(0), want_w = ctx->needs_input_grad(1);
     if (want_x) gx = torch::zeros_like(x);
     if (want_w) gw = torch::zeros_like(w);
+    const std::int64_t most = max_gathered_pairs(map);
+    Tensor gathered_g = torch::empty({most, g.size(1)}, g.options()), gathered_x, product;
+    if (want_w) gathered_x = torch::empty({most, x.size(1)}, x.options());
+    if (want_x) product = torch::empty({most, x.size(1)}, x.options());
     for (int u = 0; u < map.volume(); ++u) {
       if (plan.identity(u)) {
-        if (want_w) gw[u].copy_(x.t().mm(g));
+        if (want_w) {
+          Tensor gwu = gw[u];
+          at::mm_out(gwu, x.t(), g);
+        }
         if (want_x) gx.addmm_(g, w[u].t());
         continue;
       }
-      if (map.pairs(u) == 0) continue;
+      const std::int64_t p = map.pairs(u);
+      if (p == 0) continue;
       const OffsetRows r = plan.rows(u);
-      const Tensor gu = g.index_select(0, r.scatter);
-      if (want_w) gw[u].copy_(x.index_select(0, r.gather).t().mm(gu));
-      if (want_x) scatter_add_rows(gx, r.gather, gu.mm(w[u].t()));
+      Tensor gu = gathered_g.narrow(0, 0, p);
+      gather_rows(g, r.scatter, gu);
+      if (want_w) {
+        Tensor xu = gathered_x.narrow(0, 0, p);
+        gather_rows(x, r.gather, xu);
+        Tensor gwu = gw[u];
+        at::mm_out(gwu, xu.t(), gu);
+      }
+      if (want_x) {
+        Tensor prod = product.narrow(0, 0, p);
+        at::mm_out(prod, gu, w[u].t());
+        scatter_add_rows(gx, r.gather, prod);
+      }
     }
     return {gx, gw, Tensor(), Tensor(), Tensor(), Tensor(), Tensor(), Tensor(), Tensor()};
   }
@@ -152,6 +211,8 @@ Tensor convolve(const Tensor& features, const Tensor& weight, const KernelMap& m
   if (weight.dim() != 3 || weight.size(0) != map.volume() || weight.size(1) != features.size(1))
     throw std::logic_error("sparse convolution: weight does not match the kernel or the input channels");
   const Tensor x = features.contiguous();
+  // Inference (or nothing to differentiate) skips the autograd node and the tensors it saves.
+  if (!torch::GradMode::is_enabled() || !(x.requires_grad() || weight.requires_grad())) return forward_pass(x, weight, plan);
   if (backward == ConvBackward::autograd) return autograd_pass(x, weight, plan);
   return ConvFunction::apply(x, weight, map.in, map.out, map.start, std::int64_t(map.identity_offset), map.in_rows,
                              map.out_rows, transposed);
