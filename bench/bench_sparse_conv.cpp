@@ -205,7 +205,7 @@ int main(int argc, char** argv) {
   }
 
   // ---- every layer shape: forward, forward + backward (custom Function and plain autograd ops),
-  // and the dense GEMMs of the gathered shapes alone.
+  // and the dense GEMMs of the gathered shapes alone; milliseconds of processor time.
   std::printf("\n%-18s %4s %4s %8s | %8s %7s | %8s %8s | %8s %7s | %5s\n", "layer", "cin", "cout", "pairs", "fwd ms",
               "GFLOP/s", "f+b cust", "f+b auto", "GEMM ms", "GFLOP/s", "x");
   double total_fwd = 0, total_fb = 0, total_gemm = 0, total_flop = 0;
@@ -217,22 +217,23 @@ int main(int argc, char** argv) {
     const torch::Tensor w = torch::randn({km.volume(), l.cin, l.cout}) * 0.05;
     const double flop = 2.0 * double(km.start.back()) * l.cin * l.cout;
     const int reps = flop > 2e9 ? 2 : 4;
-    const double fwd = best_of(reps, [&] {
-      torch::NoGradGuard g;
-      sparse::convolve(x, w, km, l.transposed);
-    });
+    // Processor time: on the shared machine the wall time of a layer is mostly the other jobs'.
+    const double fwd = wall_and_cpu(reps, [&] {
+                         torch::NoGradGuard g;
+                         sparse::convolve(x, w, km, l.transposed);
+                       }).second;
     auto fb = [&](sparse::ConvBackward b) {
       const torch::Tensor xg = x.clone().requires_grad_(), wg = w.clone().requires_grad_();
-      return best_of(reps, [&] { sparse::convolve(xg, wg, km, l.transposed, b).sum().backward(); });
+      return wall_and_cpu(reps, [&] { sparse::convolve(xg, wg, km, l.transposed, b).sum().backward(); }).second;
     };
     const double fb_custom = fb(sparse::ConvBackward::custom), fb_auto = fb(sparse::ConvBackward::autograd);
     // The same products on already gathered rows (the floor of a gather-GEMM-scatter pass).
     std::vector<torch::Tensor> gathered;
     for (int u = 0; u < km.volume(); ++u) gathered.push_back(torch::randn({km.pairs(u), l.cin}));
-    const double gemm = best_of(reps, [&] {
-      torch::NoGradGuard g;
-      for (int u = 0; u < km.volume(); ++u) gathered[std::size_t(u)].mm(w[u]);
-    });
+    const double gemm = wall_and_cpu(reps, [&] {
+                          torch::NoGradGuard g;
+                          for (int u = 0; u < km.volume(); ++u) gathered[std::size_t(u)].mm(w[u]);
+                        }).second;
     std::printf("%-18s %4d %4d %8lld | %8.2f %7.1f | %8.2f %8.2f | %8.2f %7.1f | %5.2f\n", l.name, l.cin, l.cout,
                 static_cast<long long>(km.start.back()), 1e3 * fwd, flop / fwd * 1e-9, 1e3 * fb_custom, 1e3 * fb_auto,
                 1e3 * gemm, flop / gemm * 1e-9, fwd / gemm);
