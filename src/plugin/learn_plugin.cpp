@@ -18,22 +18,6 @@ struct Loaded {
   std::string error;  ///< why there is no table: the rest of the line after "what: "
 };
 
-/// Debian 12's OpenBLAS (0.3.21) does not recognise AMD Zen 4 and runs its AVX2 (Haswell) GEMM
-/// kernels there, half the throughput of its AVX-512 (SkylakeX) ones on the same cores
-/// (bench/bench_sparse_conv measures both, docs/learning.md). OpenBLAS reads OPENBLAS_CORETYPE
-/// once, when it is loaded, i.e. when the plugin brings libtorch in: so it is set here, only on AMD
-/// processors with the AVX-512 subsets those kernels use (Intel's are recognised already) and only
-/// where the user has not chosen a core type.
-/// A process that loaded OpenBLAS earlier (numpy in Python) keeps its own choice.
-void prefer_avx512_gemm() {
-#if defined(__x86_64__) && defined(__GNUC__)
-  if (std::getenv("OPENBLAS_CORETYPE")) return;
-  if (__builtin_cpu_is("amd") && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512cd") && __builtin_cpu_supports("avx512bw") &&
-      __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl"))
-    ::setenv("OPENBLAS_CORETYPE", "SKYLAKEX", 0);
-#endif
-}
-
 /// dlerror() usually starts with the file's name; drop it, the message names the file already.
 std::string dl_error(const std::string& file) {
   const char* e = ::dlerror();
@@ -52,7 +36,6 @@ Loaded load(const std::filesystem::path& default_file) {
     return {nullptr, "this build of trussseg has no libtorch (TRUSSSEG_WITH_TORCH)"};
   }
   const std::string where = "learned-methods plugin " + file + ": ";
-  prefer_avx512_gemm();
   // Never closed: the segmenters it makes run its code until the process ends.
   void* handle = ::dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle) return {nullptr, where + dl_error(file)};
