@@ -102,8 +102,24 @@ torch::Tensor PointNet2Seg::forward(const PointBatch& batch) {
     }
     const std::int64_t t = cpu_dst.size(0);
     const torch::Tensor wt = torch::from_blob(w.data(), {t, 3, 1}, torch::kFloat32).clone().to(device);
-    const torch::Tensor interpolated = (decoded.index_select(0, index_tensor(idx, device)).view({t, 3, -1}) * wt).sum(1);
-    decoded = fp_mlp_[i]->forward(torch::cat({interpolated, dst_feat}, 1));
+    const torch::Tensor it = index_tensor(idx, device);
+    // Rows a..b of this level's decoded features (its MLP's batch norms act row by row).
+    auto decode = [&, i](const torch::Tensor& source, std::int64_t a, std::int64_t b) {
+      const torch::Tensor interpolated =
+          (source.index_select(0, it.slice(0, 3 * a, 3 * b)).view({b - a, 3, -1}) * wt.slice(0, a, b)).sum(1);
+      return fp_mlp_[i]->forward(torch::cat({interpolated, dst_feat.slice(0, a, b)}, 1));
+    };
+    // At inference the query level (every point of a scan) goes through the last MLPs a slice of
+    // rows at a time: the same rows' values, without the (points x 3 x channels) gather of the
+    // whole scan at once (hundreds of MB for an OS1-128 scan).
+    constexpr std::int64_t kRowsPerSlice = 8192;
+    if (i == 0 && !is_training() && !torch::GradMode::is_enabled() && t > kRowsPerSlice) {
+      std::vector<torch::Tensor> logits;
+      for (std::int64_t a = 0; a < t; a += kRowsPerSlice)
+        logits.push_back(out_->forward(head_->forward(decode(decoded, a, std::min(t, a + kRowsPerSlice)))).squeeze(1));
+      return torch::cat(logits, 0);
+    }
+    decoded = decode(decoded, 0, t);
   }
   return out_->forward(head_->forward(decoded)).squeeze(1);
 }

@@ -68,7 +68,7 @@ void add_scan_pass(SegmentationNet& net, const ModelSpec& spec, const ScanData& 
 std::vector<float> predict_scan(SegmentationNet& net, const ModelSpec& spec, const ScanData& scan, int points,
                                 const torch::Device& device, std::uint64_t seed, int votes) {
   if (votes < 1) throw InputError("--votes: must be at least 1");
-  torch::NoGradGuard no_grad;
+  c10::InferenceMode inference;  // no autograd records, no version counters
   std::vector<float> score(scan.xyz.size(), 0.f);
   for (int v = 0; v < votes; ++v) {
     Augmentation aug;  // no jitter: the sensor's own noise is in the scan

@@ -4,6 +4,7 @@
 #include "trussseg/plugin/learn_plugin.hpp"
 
 #include <dlfcn.h>
+#include <malloc.h>
 
 #include <cstdlib>
 
@@ -36,8 +37,17 @@ Loaded load(const std::filesystem::path& default_file) {
     return {nullptr, "this build of trussseg has no libtorch (TRUSSSEG_WITH_TORCH)"};
   }
   const std::string where = "learned-methods plugin " + file + ": ";
-  // Never closed: the segmenters it makes run its code until the process ends.
-  void* handle = ::dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
+  // Never closed: the segmenters it makes run its code until the process ends. Lazy binding: with
+  // RTLD_NOW the loader resolves every symbol of libtorch up front, a quarter of a second of
+  // start-up for the few hundred functions a run calls (the plugin links with --no-undefined, so
+  // a symbol that is missing still fails at link time, not in the middle of a run).
+  void* handle = ::dlopen(file.c_str(), RTLD_LAZY | RTLD_LOCAL);
+  // The networks allocate and free tensors of tens of MB for every scan. Past glibc's largest
+  // dynamic mmap threshold (32 MB) each is mapped and unmapped again, and its pages fault in anew
+  // scan after scan; kept in the heap (and the heap not trimmed) they are reused. The peak does
+  // not grow: what stays resident is what the previous scan already touched.
+  ::mallopt(M_MMAP_THRESHOLD, 256 << 20);
+  ::mallopt(M_TRIM_THRESHOLD, 512 << 20);
   if (!handle) return {nullptr, where + dl_error(file)};
   auto entry = reinterpret_cast<decltype(&trussseg_learn_plugin)>(::dlsym(handle, kLearnPluginEntry));
   if (!entry) return {nullptr, where + dl_error(file)};

@@ -302,6 +302,26 @@ TEST(PointNet2, PredictionsOfEveryPointFromOneEncodedSample) {
   EXPECT_NE(predict_scan(*net, spec, s, 128, torch::kCPU, 1), score);
 }
 
+TEST(PointNet2, InferenceInSlicesOfRowsScoresAsTheWholeScanPass) {
+  // More query points than one slice of the inference path (8192 rows): predict_scan (inference
+  // mode, slices) against one forward pass of the whole scan with autograd on (no slices).
+  torch::manual_seed(2);
+  const ModelSpec spec = small_pointnet2(parse_feature_set("VNC"));
+  auto net = make_model(spec);
+  net->eval();
+  const ScanData s = prepare_scan(bar_on_plane(4, 15000, 3000), NormalsConfig{}, "label", "big");
+  ASSERT_GT(s.valid.size(), 2 * 8192u);
+  const auto score = predict_scan(*net, spec, s, 512, torch::kCPU);
+  std::mt19937_64 rng(0);  // predict_scan's default seed, single pass
+  BatchBuilder whole(spec.features, net->centred_input());
+  whole.add(s, sample_points(s, 512, rng), s.valid, {}, rng);
+  const torch::Tensor p = torch::sigmoid(net->forward(whole.batch())).detach().contiguous();
+  ASSERT_EQ(p.size(0), std::int64_t(s.valid.size()));
+  const float* whole_score = p.data_ptr<float>();
+  for (std::size_t r = 0; r < s.valid.size(); ++r)
+    ASSERT_NEAR(score[std::size_t(s.valid[r])], whole_score[r], 1e-6f) << "row " << r;
+}
+
 TEST(ModelIo, SaveLoadRoundTripGivesIdenticalOutputs) {
   const fs::path dir = fs::path(TRUSSSEG_BINARY_DIR) / "learn_test_roundtrip";
   fs::create_directories(dir);
