@@ -14,7 +14,7 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--features", args->features, "input features from V (xyz), N (normal), C (curvature)")
       ->capture_default_str();
   cmd->add_option("--data", args->data, "directory of labelled PCD scans")->required();
-  cmd->add_option("--out", args->out, "model directory to write")->required();
+  cmd->add_option("--out", args->out, "model directory to write (required unless --bench-steps)");
   cmd->add_option("--label-field", args->label_field, "label field (> 0 = structure)")->capture_default_str();
   cmd->add_option("--val-split", args->val_split, "fraction of scans held out for validation")->capture_default_str();
   cmd->add_option("--epochs", args->opt.epochs, "maximum epochs (early stopping after 10 without improvement)")
@@ -56,6 +56,10 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--init", args->init, "fine-tune: start from the weights of this trained model directory "
                                         "(same --model and --features; its architecture and normals are kept, and its sample size and block unless "
                                         "--points or --block is given)");
+  cmd->add_option("--bench-steps", args->bench_steps,
+                  "time N optimiser steps (after one warm-up) on the scans of --data, print their latency and the "
+                  "peak memory, write nothing (Table 4; with --init the model's own architecture, points and block)")
+      ->check(CLI::Range(1, 100000));
   cmd->callback([args, cmd] {
     args->points_given = cmd->count("--points") > 0;
     args->block_given = cmd->count("--block") > 0;

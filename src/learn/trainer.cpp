@@ -76,6 +76,69 @@ void save_optimizer(torch::optim::Adam& optim, const fs::path& path) {
   write_file_atomically(path, [&](std::ostream& out) { archive.save_to(out); });
 }
 
+/// One training sample of a scan into the batch: a random block, a crop or a point sample of the
+/// whole scan as the network takes them, turned and jittered.
+void add_training_sample(BatchBuilder& builder, const ScanData& scan, const TrainOptions& opt, std::mt19937_64& rng) {
+  Augmentation aug;
+  if (opt.rotate) aug.yaw = std::uniform_real_distribution<float>(0.f, 2.f * std::numbers::pi_v<float>)(rng);
+  aug.jitter = opt.jitter;
+  if (opt.model.block > 0) {
+    const Block b = random_block(scan, opt.model.block, rng);
+    builder.add(scan, sample_from(b.members, opt.points, rng, scan.name, /*repeat=*/false), {}, aug, rng, b.origin());
+  } else if (const auto* mink = std::get_if<MinkUNetSpec>(&opt.model.arch)) {
+    // Voxel networks see every point of a crop (or scan), at most `points`, never repeated; a
+    // crop keeps the sensor-frame coordinates, so its voxels are the whole scan's voxels.
+    const std::vector<std::int64_t>& pool = mink->crop > 0 ? random_block(scan, mink->crop, rng).members : scan.valid;
+    builder.add(scan, sample_from(pool, opt.points, rng, scan.name, /*repeat=*/false), {}, aug, rng);
+  } else {
+    builder.add(scan, sample_points(scan, opt.points, rng), {}, aug, rng);
+  }
+}
+
+/// Forward, BCE loss, backward and Adam update of one batch; returns the loss.
+double optimiser_step(SegmentationNet& model, torch::optim::Adam& optim, const BatchBuilder& builder,
+                      const torch::Device& device) {
+  const torch::Tensor logits = model.forward(builder.batch().to(device));
+  const torch::Tensor loss = torch::binary_cross_entropy_with_logits(logits, builder.truth().to(device));
+  optim.zero_grad();
+  loss.backward();
+  optim.step();
+  return loss.item<double>();
+}
+
+}  // namespace
+
+std::vector<double> time_train_steps(const std::vector<ScanData>& train, const TrainOptions& opt, int steps) {
+  if (train.empty()) throw InputError("train: no training scan");
+  for (const auto& s : train)
+    if (s.truth.empty()) throw InputError(s.name + ": no labels");
+  if (steps < 1) throw InputError("--bench-steps: must be at least 1");
+  if (opt.points < 1) throw InputError("--points: must be at least 1");
+  if (opt.batch < 1) throw InputError("--batch: must be at least 1");
+  const torch::Device device = parse_device(opt.device);
+  torch::manual_seed(opt.seed);
+  auto net = make_model(opt.model);
+  net->to(device);
+  if (!opt.init_weights.empty()) load_weights(*net, opt.init_weights, device);
+  torch::optim::Adam optim(net->parameters(), torch::optim::AdamOptions(opt.lr).weight_decay(opt.weight_decay));
+  net->train();
+  std::mt19937_64 rng(opt.seed * 1000003ull);
+  std::size_t next = 0;
+  std::vector<double> seconds;
+  // Step 0 warms the allocator and the optimiser's state up and is not counted.
+  for (int step = 0; step <= steps; ++step) {
+    const auto t0 = std::chrono::steady_clock::now();
+    BatchBuilder builder(opt.model.features, net->centred_input());
+    for (int k = 0; k < opt.batch; ++k) add_training_sample(builder, train[next++ % train.size()], opt, rng);
+    const double l = optimiser_step(*net, optim, builder, device);
+    if (!std::isfinite(l)) throw std::runtime_error("training diverged (non-finite loss) in a timed step");
+    if (step > 0) seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return seconds;
+}
+
+namespace {
+
 /// Scores of every point of a scan and the BCE loss over its valid points.
 struct ScanEval {
   std::vector<float> score;
@@ -167,30 +230,9 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
     std::size_t loss_count = 0;
     for (std::size_t step = 0; step < steps; ++step) {
       BatchBuilder builder(opt.model.features, net->centred_input());
-      for (std::size_t k = step * std::size_t(opt.batch); k < std::min(order.size(), (step + 1) * std::size_t(opt.batch)); ++k) {
-        const ScanData& scan = train[order[k]];
-        Augmentation aug;
-        if (opt.rotate) aug.yaw = std::uniform_real_distribution<float>(0.f, 2.f * std::numbers::pi_v<float>)(rng);
-        aug.jitter = opt.jitter;
-        if (opt.model.block > 0) {
-          const Block b = random_block(scan, opt.model.block, rng);
-          builder.add(scan, sample_from(b.members, opt.points, rng, scan.name, /*repeat=*/false), {}, aug, rng,
-                      b.origin());
-        } else if (const auto* mink = std::get_if<MinkUNetSpec>(&opt.model.arch)) {
-          // Voxel networks see every point of a crop (or scan), at most `points`, never repeated; a
-          // crop keeps the sensor-frame coordinates, so its voxels are the whole scan's voxels.
-          const std::vector<std::int64_t>& pool = mink->crop > 0 ? random_block(scan, mink->crop, rng).members : scan.valid;
-          builder.add(scan, sample_from(pool, opt.points, rng, scan.name, /*repeat=*/false), {}, aug, rng);
-        } else {
-          builder.add(scan, sample_points(scan, opt.points, rng), {}, aug, rng);
-        }
-      }
-      const torch::Tensor logits = model.forward(builder.batch().to(device));
-      const torch::Tensor loss = torch::binary_cross_entropy_with_logits(logits, builder.truth().to(device));
-      optim.zero_grad();
-      loss.backward();
-      optim.step();
-      const double l = loss.item<double>();
+      for (std::size_t k = step * std::size_t(opt.batch); k < std::min(order.size(), (step + 1) * std::size_t(opt.batch)); ++k)
+        add_training_sample(builder, train[order[k]], opt, rng);
+      const double l = optimiser_step(model, optim, builder, device);
       if (!std::isfinite(l)) throw std::runtime_error("training diverged (non-finite loss) in epoch " + std::to_string(epoch));
       loss_sum += l;
       ++loss_count;

@@ -4,13 +4,16 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <numeric>
 #include <nlohmann/json.hpp>
 
 #include "learn/plugin.hpp"
 #include "trussseg/core/error.hpp"
+#include "trussseg/eval/report.hpp"
 #include "trussseg/io/atomic_file.hpp"
 #include "trussseg/io/pcd.hpp"
 #include "trussseg/io/pcd_directory.hpp"
@@ -40,6 +43,28 @@ nlohmann::json dataset_description(const fs::path& dir) {
   } catch (const nlohmann::json::exception&) {
     return nullptr;
   }
+}
+
+/// train --bench-steps: times optimiser steps on the scans of --data (all of them train; nothing is
+/// written) and prints each step's latency summary and the process's peak resident memory.
+void bench_train_steps(const TrainRequest& a, const learn::TrainOptions& opt, const NormalsConfig& normals) {
+  std::vector<fs::path> files = list_pcd_files(a.data);
+  if (a.max_scans > 0 && files.size() > a.max_scans) files.resize(a.max_scans);
+  if (files.empty()) throw InputError("--data " + a.data + ": no PCD scan");
+  std::vector<learn::ScanData> train;
+  for (const auto& f : files) {
+    const PointCloud cloud = read_pcd(f);
+    if (!cloud.has(a.label_field)) throw InputError(f.string() + ": no field '" + a.label_field + "' (--label-field)");
+    train.push_back(learn::prepare_scan(cloud, normals, a.label_field, f.filename().string()));
+  }
+  std::vector<double> ms = learn::time_train_steps(train, opt, a.bench_steps);
+  for (double& t : ms) t *= 1e3;
+  const double mean = std::accumulate(ms.begin(), ms.end(), 0.0) / double(ms.size());
+  std::sort(ms.begin(), ms.end());
+  const double median = ms.size() % 2 ? ms[ms.size() / 2] : (ms[ms.size() / 2 - 1] + ms[ms.size() / 2]) / 2;
+  const double p95 = ms[std::min(ms.size() - 1, std::size_t(std::ceil(0.95 * double(ms.size()))) - 1)];
+  std::printf("train step ms (batch %d, %zu steps, %d threads): mean %.2f  median %.2f  p95 %.2f   peak RSS %.1f MB\n",
+              opt.batch, ms.size(), torch::get_num_threads(), mean, median, p95, peak_rss_mb());
 }
 
 }  // namespace
@@ -106,6 +131,11 @@ void run_train(const TrainRequest& a) {
     if (t.contains("initialized_from")) initialized_from["initialized_from"] = t["initialized_from"];
   }
 
+  if (a.bench_steps > 0) {
+    bench_train_steps(a, opt, normals);
+    return;
+  }
+  if (a.out.empty()) throw InputError("--out: required (the model directory to write)");
   if (opt.resume && !fs::exists(fs::path(a.out) / "train_state.json"))
     throw InputError("--resume: " + a.out + " has no unfinished training to resume");
   // A fine-tuning run records its base beside its checkpoints, so that a resumed run (which takes

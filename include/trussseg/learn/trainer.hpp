@@ -45,6 +45,11 @@ struct TrainSummary {
 std::pair<std::vector<std::size_t>, std::vector<std::size_t>> split_dataset(std::size_t n, double fraction,
                                                                             std::uint64_t seed);
 
+/// Wall seconds of each of `steps` optimiser steps of train_model's loop (the same samples, loss and
+/// Adam update, from options.init_weights when set), after one untimed warm-up step; writes
+/// nothing. Table 4's training latency.
+std::vector<double> time_train_steps(const std::vector<ScanData>& train, const TrainOptions& options, int steps);
+
 /// Trains into out_dir: checkpoint.pt + train_state.json after every epoch (atomically; removed when
 /// training completes), best weights in model.pt, epochs.csv. Writes no model.json: the caller adds
 /// the description it knows (data, command) with write_model_dir().

@@ -29,10 +29,11 @@ struct TrainRequest {
   float block = 0;            ///< --block: side of the square input blocks (m); 0 = whole scans
   bool block_given = false;   ///< --block was on the command line (else --init keeps the base's)
   float voxel = 0.05f;        ///< --voxel: minkunet34c's voxel side (m)
+  int bench_steps = 0;        ///< --bench-steps: time this many optimiser steps, write no model (0 = train)
   learn::TrainSettings opt;
 };
 
-inline constexpr int kLearnPluginVersion = 4;
+inline constexpr int kLearnPluginVersion = 5;
 
 /// What the plugin's entry point returns. Both functions throw InputError on bad input.
 struct LearnPlugin {
