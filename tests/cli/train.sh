@@ -254,5 +254,15 @@ expect_fail label "label" train --model pointnet --data "$dir/nolabel" --out "$d
 expect_fail threshold "--threshold" segment "$dir/data/00001.pcd" -o "$dir/s.pcd" --method learned --model "$dir/m" --threshold 1.5
 expect_fail points-analytical "--points" segment "$dir/data/00001.pcd" -o "$dir/s.pcd" --method analytical --points 64
 expect_fail points-negative "--points" segment "$dir/data/00001.pcd" -o "$dir/s.pcd" --method learned --model "$dir/m" --points -1
+# --bench-steps times the training loop's steps and writes nothing; without it --out is required.
+if ! "$T" train --model pointnet --data "$dir/data" --points 64 --bench-steps 3 >"$dir/out" 2>"$dir/err"; then
+  echo "FAIL bench-steps: $(head -3 "$dir/err")"
+  fail=1
+else
+  grep -Eq '^train step ms \(batch 4, 3 steps, [0-9]+ threads\): mean [0-9.]+  median [0-9.]+  p95 [0-9.]+   peak RSS [0-9.]+ MB$' \
+    "$dir/out" || { echo "FAIL bench-steps: $(cat "$dir/out")"; fail=1; }
+fi
+expect_fail bench-steps-zero "--bench-steps" train --model pointnet --data "$dir/data" --bench-steps 0
+expect_fail out-missing "--out" train --model pointnet --data "$dir/data" --points 64
 expect_fail model-dir "model.json" segment "$dir/data/00001.pcd" -o "$dir/s.pcd" --method learned --model "$dir/data"
 exit $fail
