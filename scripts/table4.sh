@@ -16,7 +16,7 @@
 #   SENSOR [simulate's] sensor preset or YAML file of the simulated scans
 #   TRUSSSEG [build/trussseg], DATA [data/splits] (simulated worlds, reused), OUT [out/table4]
 #   LIMIT [2]           scans per world for inference (2 x 10 worlds x 2 structures = 40 scans)
-#   STEPS [5]           timed training steps per model; 0 skips training
+#   STEPS [3]           timed training steps per model; 0 skips training
 #   TRAIN_SCANS [8]     scans the training steps draw from
 #   ROWS                only the rows whose name matches this extended regex [all]
 # Writes OUT/table4.md and, on the test split, docs/table4.md.
@@ -31,7 +31,7 @@ T="${TRUSSSEG:-build/trussseg}"
 data="${DATA:-data/splits}"
 out="${OUT:-out/table4}"
 limit="${LIMIT:-2}"
-steps="${STEPS:-5}"
+steps="${STEPS:-3}"
 train_scans="${TRAIN_SCANS:-8}"
 only="${ROWS:-.}"
 [ -x "$T" ] || { echo "table4: $T: no trussseg binary (build it: bash scripts/build.sh)" >&2; exit 2; }
@@ -105,7 +105,7 @@ env=""
 [ "$split" = test ] || env="SPLIT=$split "
 [ -z "${SENSOR:-}" ] || env="${env}SENSOR=$SENSOR "
 [ "$limit" = 2 ] || env="${env}LIMIT=$limit "
-[ "$steps" = 5 ] || env="${env}STEPS=$steps "
+[ "$steps" = 3 ] || env="${env}STEPS=$steps "
 cpu="$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1)"
 /usr/bin/python3 - "$tsv" "$doc" "$out/table4.md" "$(split_describe "$split")" "${#dirs[@]}" "$limit" "$steps" \
   "$train_scans" "$("$T" --version 2>/dev/null || echo unknown)" "$env" "$cpu" "$(nproc)" \
