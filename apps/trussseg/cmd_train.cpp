@@ -9,8 +9,8 @@ namespace trussseg::cli {
 
 void add_train_command(CLI::App& app) {
   auto args = std::make_shared<TrainRequest>();
-  auto* cmd = app.add_subcommand("train", "Train a learned segmenter (PointNet, PointNet++, MinkUNet34C) on labelled PCD scans");
-  cmd->add_option("--model", args->model, "pointnet | pointnet2 | minkunet34c")->required();
+  auto* cmd = app.add_subcommand("train", "Train a learned segmenter (PointNet, PointNet++, MinkUNet34C, Point Transformer V3) on labelled PCD scans");
+  cmd->add_option("--model", args->model, "pointnet | pointnet2 | minkunet34c | ptv3")->required();
   cmd->add_option("--features", args->features, "input features from V (xyz), N (normal), C (curvature)")
       ->capture_default_str();
   cmd->add_option("--data", args->data, "directory of labelled PCD scans")->required();
@@ -38,8 +38,9 @@ void add_train_command(CLI::App& app) {
                   "scans; --points then counts per block; minkunet34c: training crops only, inference sees "
                   "whole scans)")
       ->capture_default_str();
-  cmd->add_option("--voxel", args->voxel, "minkunet34c: voxel side in metres")->capture_default_str();
-  cmd->add_option("--lr", args->opt.lr, "Adam's initial learning rate")->capture_default_str();
+  cmd->add_option("--voxel", args->voxel, "minkunet34c, ptv3: voxel (grid cell) side in metres")->capture_default_str();
+  cmd->add_option("--lr", args->opt.lr, "Adam's initial learning rate (ptv3: AdamW's one-cycle peak, default 0.002)")->capture_default_str();
+  cmd->add_flag("--small", args->small, "ptv3: the CPU-sized configuration (docs/ptv3.md) instead of the paper's");
   cmd->add_option("--early-stop", args->opt.early_stop, "epochs without validation improvement before stopping")
       ->capture_default_str();
   cmd->add_option("--jitter", args->opt.jitter, "augmentation: coordinate noise sigma in metres (0 = off)")
@@ -59,6 +60,7 @@ void add_train_command(CLI::App& app) {
   cmd->callback([args, cmd] {
     args->points_given = cmd->count("--points") > 0;
     args->block_given = cmd->count("--block") > 0;
+    args->lr_given = cmd->count("--lr") > 0;
     learn_plugin("train").run_train(*args);
   });
 }

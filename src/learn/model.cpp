@@ -7,6 +7,8 @@
 #include "trussseg/learn/minkunet.hpp"
 #include "trussseg/learn/pointnet.hpp"
 #include "trussseg/learn/pointnet2.hpp"
+#include "trussseg/learn/ptv3.hpp"
+#include "trussseg/learn/ptv3/serialization.hpp"
 
 namespace trussseg::learn {
 
@@ -40,11 +42,47 @@ ModelSpec default_minkunet_spec(FeatureSet f) {
   return s;
 }
 
+ModelSpec default_ptv3_spec(FeatureSet f, bool small) {
+  ModelSpec s;
+  PTv3Spec a;
+  if (small) {
+    a.enc_depths = {1, 1, 1, 1, 1};
+    a.enc_channels = {16, 32, 64, 128, 256};
+    a.enc_heads = {1, 2, 4, 8, 16};
+    a.enc_patch = {256, 256, 256, 256, 256};
+    a.dec_depths = {1, 1, 1, 1};
+    a.dec_channels = {32, 32, 64, 128};
+    a.dec_heads = {2, 2, 4, 8};
+    a.dec_patch = {256, 256, 256, 256};
+  }
+  s.arch = a;
+  s.features = f;
+  return s;
+}
+
+float ModelSpec::voxel() const {
+  if (const auto* m = std::get_if<MinkUNetSpec>(&arch)) return m->voxel;
+  if (const auto* t = std::get_if<PTv3Spec>(&arch)) return t->grid;
+  return 0;
+}
+
+float ModelSpec::train_crop() const {
+  if (const auto* m = std::get_if<MinkUNetSpec>(&arch)) return m->crop;
+  if (const auto* t = std::get_if<PTv3Spec>(&arch)) return t->crop;
+  return 0;
+}
+
+void ModelSpec::set_train_crop(float side) {
+  if (auto* m = std::get_if<MinkUNetSpec>(&arch)) m->crop = side;
+  if (auto* t = std::get_if<PTv3Spec>(&arch)) t->crop = side;
+}
+
 std::string ModelSpec::kind() const {
   struct Name {
     const char* operator()(const PointNetSpec&) const { return "pointnet"; }
     const char* operator()(const PointNet2Spec&) const { return "pointnet2"; }
     const char* operator()(const MinkUNetSpec&) const { return "minkunet34c"; }
+    const char* operator()(const PTv3Spec&) const { return "ptv3"; }
   };
   return std::visit(Name{}, arch);
 }
@@ -77,6 +115,24 @@ struct ToJson {
     j["decoder_blocks"] = a.decoder_blocks;
     if (a.crop > 0) j["train_crop_m"] = a.crop;
   }
+  void operator()(const PTv3Spec& a) const {
+    j["grid_m"] = a.grid;
+    j["stem_kernel"] = a.stem_kernel;
+    j["orders"] = a.orders;
+    j["shuffle_orders"] = a.shuffle_orders;
+    j["enc_depths"] = a.enc_depths;
+    j["enc_channels"] = a.enc_channels;
+    j["enc_heads"] = a.enc_heads;
+    j["enc_patch"] = a.enc_patch;
+    j["dec_depths"] = a.dec_depths;
+    j["dec_channels"] = a.dec_channels;
+    j["dec_heads"] = a.dec_heads;
+    j["dec_patch"] = a.dec_patch;
+    j["mlp_ratio"] = a.mlp_ratio;
+    j["drop_path"] = a.drop_path;
+    j["attention"] = a.attention;
+    if (a.crop > 0) j["train_crop_m"] = a.crop;
+  }
 };
 
 bool positive(const std::vector<int>& v) {
@@ -86,6 +142,26 @@ bool positive(const std::vector<int>& v) {
 bool finite_non_negative(float v) { return v >= 0 && std::isfinite(v); }
 
 }  // namespace
+
+void check_ptv3_spec(const PTv3Spec& a, const std::string& source) {
+  const std::size_t n = a.enc_depths.size();
+  if (n < 1 || a.enc_channels.size() != n || a.enc_heads.size() != n || a.enc_patch.size() != n)
+    throw InputError(source + ": ptv3 needs one depth, channel, head and patch entry per encoder stage");
+  if (a.dec_depths.size() != n - 1 || a.dec_channels.size() != n - 1 || a.dec_heads.size() != n - 1 || a.dec_patch.size() != n - 1)
+    throw InputError(source + ": ptv3 needs one decoder stage fewer than encoder stages");
+  if (!positive(a.enc_depths) || !positive(a.enc_channels) || !positive(a.enc_heads) || !positive(a.enc_patch) ||
+      !positive(a.dec_depths) || !positive(a.dec_channels) || !positive(a.dec_heads) || !positive(a.dec_patch) || a.stem_kernel < 1)
+    throw InputError(source + ": ptv3 depths, widths, heads, patch sizes and the stem kernel must be positive");
+  for (std::size_t s = 0; s < n; ++s)
+    if (a.enc_channels[s] % a.enc_heads[s] != 0 || (s + 1 < n && a.dec_channels[s] % a.dec_heads[s] != 0))
+      throw InputError(source + ": ptv3 channels must be multiples of the heads of their stage");
+  if (!(a.grid > 0) || !std::isfinite(a.grid)) throw InputError(source + ": grid_m must be a positive length");
+  if (!finite_non_negative(a.crop)) throw InputError(source + ": train_crop_m must be a non-negative length");
+  if (!(a.mlp_ratio > 0) || !(a.drop_path >= 0 && a.drop_path < 1)) throw InputError(source + ": mlp_ratio must be positive, drop_path in [0, 1)");
+  if (a.attention != "matmul" && a.attention != "sdpa") throw InputError(source + ": attention must be matmul or sdpa");
+  if (a.orders.empty()) throw InputError(source + ": ptv3 needs at least one serialization order");
+  for (const auto& o : a.orders) ptv3::parse_serial_order(o);
+}
 
 nlohmann::json to_json(const ModelSpec& s) {
   nlohmann::json j{{"kind", s.kind()}, {"features", to_string(s.features)}};
@@ -137,8 +213,28 @@ ModelSpec model_spec_from_json(const nlohmann::json& j, const std::string& sourc
       ok = a.stem > 0 && a.stem_kernel > 0 && positive(a.encoder_planes) && positive(a.decoder_planes) &&
            positive(a.encoder_blocks) && positive(a.decoder_blocks);
       s.arch = a;
+    } else if (kind == "ptv3") {
+      PTv3Spec a;
+      a.grid = j.at("grid_m").get<float>();
+      a.stem_kernel = j.at("stem_kernel").get<int>();
+      a.orders = j.at("orders").get<std::vector<std::string>>();
+      a.shuffle_orders = j.at("shuffle_orders").get<bool>();
+      a.enc_depths = j.at("enc_depths").get<std::vector<int>>();
+      a.enc_channels = j.at("enc_channels").get<std::vector<int>>();
+      a.enc_heads = j.at("enc_heads").get<std::vector<int>>();
+      a.enc_patch = j.at("enc_patch").get<std::vector<int>>();
+      a.dec_depths = j.at("dec_depths").get<std::vector<int>>();
+      a.dec_channels = j.at("dec_channels").get<std::vector<int>>();
+      a.dec_heads = j.at("dec_heads").get<std::vector<int>>();
+      a.dec_patch = j.at("dec_patch").get<std::vector<int>>();
+      a.mlp_ratio = j.at("mlp_ratio").get<double>();
+      a.drop_path = j.at("drop_path").get<double>();
+      a.attention = j.at("attention").get<std::string>();
+      a.crop = j.value("train_crop_m", 0.f);
+      check_ptv3_spec(a, source);
+      s.arch = a;
     } else {
-      throw InputError(source + ": unknown model kind '" + kind + "' (pointnet, pointnet2, minkunet34c)");
+      throw InputError(source + ": unknown model kind '" + kind + "' (pointnet, pointnet2, minkunet34c, ptv3)");
     }
     s.block = j.value("block_m", 0.f);
     if (!finite_non_negative(s.block)) throw InputError(source + ": block_m must be a non-negative length");
@@ -159,6 +255,7 @@ std::shared_ptr<SegmentationNet> make_model(const ModelSpec& spec) {
     std::shared_ptr<SegmentationNet> operator()(const PointNetSpec&) const { return std::make_shared<PointNetSeg>(spec); }
     std::shared_ptr<SegmentationNet> operator()(const PointNet2Spec&) const { return std::make_shared<PointNet2Seg>(spec); }
     std::shared_ptr<SegmentationNet> operator()(const MinkUNetSpec&) const { return std::make_shared<MinkUNet>(spec); }
+    std::shared_ptr<SegmentationNet> operator()(const PTv3Spec&) const { return std::make_shared<PointTransformerV3>(spec); }
   };
   return std::visit(Make{spec}, spec.arch);
 }

@@ -87,7 +87,7 @@ nlohmann::json describe_model(const ModelSpec& spec, const TrainOptions& o, cons
         {"coordinates", std::holds_alternative<PointNet2Spec>(spec.arch)
                             ? "centred on the encoder sample's centroid, metres, unscaled"
                         : spec.voxel_input()
-                            ? "sensor frame, metres, unnormalized, in voxels of " + trimmed(std::get<MinkUNetSpec>(spec.arch).voxel) +
+                            ? "sensor frame, metres, unnormalized, in voxels of " + trimmed(spec.voxel()) +
                                   " m side (floor(p / voxel)); a voxel's features are the mean of its points' features, every point scores as its voxel"
                             : (spec.block > 0 ? "sensor frame shifted to the block's centre in x and y, metres, unnormalized"
                                               : "sensor frame, metres, unnormalized")},

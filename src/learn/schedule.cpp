@@ -1,6 +1,8 @@
 #include "trussseg/learn/schedule.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 
 namespace trussseg::learn {
 
@@ -50,6 +52,21 @@ void EarlyStopping::load_state(const nlohmann::json& j) {
   since_best_ = j.at("since_best").get<int>();
   epoch_ = j.at("epoch").get<int>();
   best_epoch_ = j.at("best_epoch").get<int>();
+}
+
+}  // namespace trussseg::learn
+
+namespace trussseg::learn {
+
+OneCycleSchedule::OneCycleSchedule(std::int64_t total_steps, Config config) : total_(std::max<std::int64_t>(total_steps, 1)), config_(config) {}
+
+double OneCycleSchedule::anneal(std::int64_t s, double start, double peak, double end) const {
+  // PyTorch's phase ends: step pct_start * total - 1 reaches the peak, step total - 1 the end.
+  const double up_end = config_.pct_start * double(total_) - 1, down_end = double(total_) - 1;
+  const double step = double(std::min(std::max<std::int64_t>(s, 0), total_ - 1));
+  auto cosine = [](double from, double to, double pct) { return to + (from - to) / 2 * (std::cos(std::numbers::pi * pct) + 1); };
+  if (step <= up_end) return cosine(start, peak, up_end > 0 ? step / up_end : 1);
+  return cosine(peak, end, down_end > up_end ? (step - up_end) / (down_end - up_end) : 1);
 }
 
 }  // namespace trussseg::learn

@@ -16,7 +16,9 @@
 #include "trussseg/learn/blocks.hpp"
 #include "trussseg/learn/device.hpp"
 #include "trussseg/learn/input.hpp"
+#include "trussseg/learn/lovasz.hpp"
 #include "trussseg/learn/model_dir.hpp"
+#include "trussseg/learn/ptv3.hpp"
 
 namespace trussseg::learn {
 
@@ -40,8 +42,34 @@ std::pair<std::vector<std::size_t>, std::vector<std::size_t>> split_dataset(std:
 
 namespace {
 
-void set_lr(torch::optim::Adam& optim, double lr) {
-  for (auto& group : optim.param_groups()) static_cast<torch::optim::AdamOptions&>(group.options()).lr(lr);
+void set_lr(torch::optim::Optimizer& optim, double lr) {
+  for (auto& group : optim.param_groups()) group.options().set_lr(lr);
+}
+
+/// Point Transformer V3's optimiser as Pointcept trains it: AdamW, the transformer blocks'
+/// parameters in a group of their own at a tenth of the rate (its param_dicts, keyword "block").
+struct Ptv3Optimizer {
+  std::unique_ptr<torch::optim::AdamW> optim;
+  std::vector<double> peak;  ///< each group's one-cycle peak rate
+};
+
+Ptv3Optimizer make_ptv3_optimizer(PointTransformerV3& net, double lr, double weight_decay) {
+  auto [block, other] = net.block_and_other_parameters();
+  const auto options = torch::optim::AdamWOptions(lr).weight_decay(weight_decay);
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  groups.emplace_back(other, std::make_unique<torch::optim::AdamWOptions>(options));
+  groups.emplace_back(block, std::make_unique<torch::optim::AdamWOptions>(torch::optim::AdamWOptions(options).lr(lr / 10)));
+  return {std::make_unique<torch::optim::AdamW>(std::move(groups), options), {lr, lr / 10}};
+}
+
+/// One-cycle rate and beta1 of every group at global step `step`.
+void set_one_cycle(torch::optim::AdamW& optim, const std::vector<double>& peak, const OneCycleSchedule& schedule, std::int64_t step) {
+  auto& groups = optim.param_groups();
+  for (std::size_t g = 0; g < groups.size(); ++g) {
+    auto& o = static_cast<torch::optim::AdamWOptions&>(groups[g].options());
+    o.lr(schedule.lr(peak[g], step));
+    o.betas({schedule.momentum(step), std::get<1>(o.betas())});
+  }
 }
 
 void write_epochs_csv(const fs::path& path, const std::vector<EpochLog>& logs) {
@@ -70,7 +98,7 @@ std::vector<EpochLog> logs_from_json(const nlohmann::json& a) {
   return logs;
 }
 
-void save_optimizer(torch::optim::Adam& optim, const fs::path& path) {
+void save_optimizer(torch::optim::Optimizer& optim, const fs::path& path) {
   torch::serialize::OutputArchive archive;
   optim.save(archive);
   write_file_atomically(path, [&](std::ostream& out) { archive.save_to(out); });
@@ -124,7 +152,16 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
   torch::manual_seed(opt.seed);
   auto net = make_model(opt.model);
   net->to(device);
-  torch::optim::Adam optim(net->parameters(), torch::optim::AdamOptions(opt.lr).weight_decay(opt.weight_decay));
+  // PTv3 trains as Pointcept does (AdamW, one-cycle schedule, cross-entropy + Lovász-softmax);
+  // the other networks as the paper's §6.1.2 (Adam, ReduceLROnPlateau, BCE).
+  auto* transformer = dynamic_cast<PointTransformerV3*>(net.get());
+  Ptv3Optimizer ptv3_optim;
+  std::unique_ptr<torch::optim::Optimizer> adam;
+  if (transformer)
+    ptv3_optim = make_ptv3_optimizer(*transformer, opt.lr, opt.weight_decay);
+  else
+    adam = std::make_unique<torch::optim::Adam>(net->parameters(), torch::optim::AdamOptions(opt.lr).weight_decay(opt.weight_decay));
+  torch::optim::Optimizer& optim = transformer ? *ptv3_optim.optim : *adam;
   ReduceLrOnPlateau plateau(opt.lr, opt.plateau);
   EarlyStopping stop(opt.early_stop);
   std::vector<EpochLog> logs;
@@ -154,9 +191,13 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
   SegmentationNet& model = *net;
   const std::size_t draws = train.size() * std::size_t(opt.samples_per_scan);
   const std::size_t steps = (draws + std::size_t(opt.batch) - 1) / std::size_t(opt.batch);
+  const OneCycleSchedule one_cycle(std::int64_t(steps) * opt.epochs, {});
   for (int epoch = int(logs.size()) + 1; epoch <= opt.epochs && !stop.should_stop(); ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
-    set_lr(optim, plateau.lr());
+    if (!transformer) set_lr(optim, plateau.lr());
+    // PTv3 draws in its forward pass (DropPath, the order shuffle): a generator seeded per epoch
+    // makes a resumed run draw what the uninterrupted one drew.
+    if (transformer) torch::manual_seed(opt.seed * 1000003ull + std::uint64_t(epoch));
     net->train();
     std::mt19937_64 rng(opt.seed * 1000003ull + std::uint64_t(epoch));
     // Each scan appears samples_per_scan times, anywhere in the epoch.
@@ -176,17 +217,26 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
           const Block b = random_block(scan, opt.model.block, rng);
           builder.add(scan, sample_from(b.members, opt.points, rng, scan.name, /*repeat=*/false), {}, aug, rng,
                       b.origin());
-        } else if (const auto* mink = std::get_if<MinkUNetSpec>(&opt.model.arch)) {
+        } else if (opt.model.voxel_input()) {
           // Voxel networks see every point of a crop (or scan), at most `points`, never repeated; a
           // crop keeps the sensor-frame coordinates, so its voxels are the whole scan's voxels.
-          const std::vector<std::int64_t>& pool = mink->crop > 0 ? random_block(scan, mink->crop, rng).members : scan.valid;
+          const float crop = opt.model.train_crop();
+          const std::vector<std::int64_t>& pool = crop > 0 ? random_block(scan, crop, rng).members : scan.valid;
           builder.add(scan, sample_from(pool, opt.points, rng, scan.name, /*repeat=*/false), {}, aug, rng);
         } else {
           builder.add(scan, sample_points(scan, opt.points, rng), {}, aug, rng);
         }
       }
       const torch::Tensor logits = model.forward(builder.batch().to(device));
-      const torch::Tensor loss = torch::binary_cross_entropy_with_logits(logits, builder.truth().to(device));
+      const torch::Tensor truth = builder.truth().to(device);
+      torch::Tensor loss = torch::binary_cross_entropy_with_logits(logits, truth);
+      if (transformer) {
+        // Two-class cross-entropy is the BCE of the logit difference; Lovász-softmax on the
+        // two class probabilities it implies.
+        const torch::Tensor p1 = torch::sigmoid(logits);
+        loss = loss + lovasz_softmax(torch::stack({1 - p1, p1}, 1), (truth > 0.5).to(torch::kInt64));
+        set_one_cycle(*ptv3_optim.optim, ptv3_optim.peak, one_cycle, std::int64_t(epoch - 1) * std::int64_t(steps) + std::int64_t(step));
+      }
       optim.zero_grad();
       loss.backward();
       optim.step();
@@ -207,7 +257,8 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
     val_loss /= double(val.size());
     val_iou /= double(val.size());
 
-    EpochLog log{epoch, loss_sum / double(std::max<std::size_t>(loss_count, 1)), val_loss, val_iou, plateau.lr(), 0};
+    const double lr_now = transformer ? optim.param_groups()[0].options().get_lr() : plateau.lr();
+    EpochLog log{epoch, loss_sum / double(std::max<std::size_t>(loss_count, 1)), val_loss, val_iou, lr_now, 0};
     if (stop.step(val_loss)) save_weights(*net, best_path);
     plateau.step(val_loss);
     log.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

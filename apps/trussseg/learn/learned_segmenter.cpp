@@ -1,6 +1,7 @@
 // make_learned_segmenter, in the learned-methods plugin: the learned methods behind
 // `segment/evaluate --method learned`.
 #include <charconv>
+#include <cmath>
 #include <memory>
 
 #include "learn/plugin.hpp"
@@ -26,6 +27,10 @@ CloudSegmenter make_learned_segmenter(const LearnedOptions& options) {
     if (ec != std::errc() || p != e || !(threshold >= 0 && threshold <= 1))
       throw InputError("--threshold: '" + options.threshold + "' is not pr, roc or a number in [0, 1]");
   }
+  // PTv3 decides by argmax over its two classes, no threshold (paper §6.1.2): score > 0.5, a tie
+  // going to the background as torch.argmax breaks it. A number given explicitly still applies.
+  if (std::holds_alternative<learn::PTv3Spec>(model->spec.arch) && (options.threshold == "pr" || options.threshold == "roc"))
+    threshold = std::nextafter(0.5, 1.0);
   const int votes = options.votes > 0 ? options.votes : model->votes;
   return [model, threshold, votes](const PointCloud& cloud) {
     CloudDecision d;

@@ -61,14 +61,22 @@ void run_train(const TrainRequest& a) {
     std::get<learn::MinkUNetSpec>(opt.model.arch).voxel = a.voxel;
     // Every point of a crop or scan (an OS1-128 scan has 65536 rays).
     if (!a.points_given) opt.points = 1 << 20;
+  } else if (a.model == "ptv3") {
+    if (!(a.voxel > 0) || !std::isfinite(a.voxel)) throw InputError("--voxel: must be a positive length");
+    opt.model = learn::default_ptv3_spec(features, a.small);
+    std::get<learn::PTv3Spec>(opt.model.arch).grid = a.voxel;
+    if (!a.points_given) opt.points = 1 << 20;
+    // Pointcept's PTv3 optimiser: AdamW, peak rate 0.002, weight decay 0.005.
+    if (!a.lr_given) opt.lr = 0.002;
+    opt.weight_decay = 0.005;
   } else {
-    throw InputError("--model: '" + a.model + "' is not pointnet, pointnet2 or minkunet34c");
+    throw InputError("--model: '" + a.model + "' is not pointnet, pointnet2, minkunet34c or ptv3");
   }
   if (!(a.block >= 0) || !std::isfinite(a.block)) throw InputError("--block: must be >= 0 (0 = whole scans)");
   // A convolution network's output at a site depends on its neighbourhood only: --block crops
   // its training input and inference still sees whole scans.
-  if (auto* mink = std::get_if<learn::MinkUNetSpec>(&opt.model.arch))
-    mink->crop = a.block;
+  if (opt.model.voxel_input())
+    opt.model.set_train_crop(a.block);
   else
     opt.model.block = a.block;
   opt.rotate = !a.no_rotate;
@@ -90,8 +98,8 @@ void run_train(const TrainRequest& a) {
     if (!a.points_given) opt.points = base.points;
     opt.model = learn::resample_spec(base.spec, base.points, opt.points);
     if (a.block_given) {
-      if (auto* mink = std::get_if<learn::MinkUNetSpec>(&opt.model.arch))
-        mink->crop = a.block;
+      if (opt.model.voxel_input())
+        opt.model.set_train_crop(a.block);
       else
         opt.model.block = a.block;
     }
@@ -136,8 +144,7 @@ void run_train(const TrainRequest& a) {
   if (tty) std::fprintf(stderr, "\n");
   char per[64] = "scan";
   if (opt.model.block > 0) std::snprintf(per, sizeof per, "block of %g m", double(opt.model.block));
-  if (const auto* mink = std::get_if<learn::MinkUNetSpec>(&opt.model.arch); mink && mink->crop > 0)
-    std::snprintf(per, sizeof per, "training crop of %g m", double(mink->crop));
+  if (opt.model.train_crop() > 0) std::snprintf(per, sizeof per, "training crop of %g m", double(opt.model.train_crop()));
   std::fprintf(stderr, "train: %s (%s) on %zu scans, %zu for validation, %d points per %s\n", a.model.c_str(),
                learn::to_string(features).c_str(), train.size(), val.size(), opt.points, per);
 

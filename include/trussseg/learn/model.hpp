@@ -70,8 +70,33 @@ struct MinkUNetSpec {
   float crop = 0;
 };
 
+/// Point Transformer V3 (ptv3.hpp); the defaults are the configuration of the authors' Pointcept
+/// config for the paper (PT-v3m1): encoder stages 0..4, decoder stages 0..3 (decoder stage s
+/// returns to encoder stage s).
+struct PTv3Spec {
+  float grid = 0.05f;  ///< grid-sampling cell side (m), paper §6.1.2
+  int stem_kernel = 5;
+  /// Serialization orders (ptv3/serialization.hpp names); block i of a stage attends along
+  /// order i % orders. Shuffled per forward pass in training when shuffle_orders is set.
+  std::vector<std::string> orders{"z", "z-trans", "hilbert", "hilbert-trans"};
+  bool shuffle_orders = true;
+  std::vector<int> enc_depths{2, 2, 2, 6, 2};
+  std::vector<int> enc_channels{32, 64, 128, 256, 512};
+  std::vector<int> enc_heads{2, 4, 8, 16, 32};
+  std::vector<int> enc_patch{1024, 1024, 1024, 1024, 1024};
+  std::vector<int> dec_depths{2, 2, 2, 2};
+  std::vector<int> dec_channels{64, 64, 128, 256};
+  std::vector<int> dec_heads{4, 4, 8, 16};
+  std::vector<int> dec_patch{1024, 1024, 1024, 1024};
+  double mlp_ratio = 4;
+  double drop_path = 0.3;  ///< largest DropPath rate (linear from 0 over the blocks)
+  std::string attention = "matmul";  ///< "matmul" | "sdpa" (ptv3/attention.hpp)
+  /// Side (m) of the training crops (as MinkUNetSpec::crop); 0: whole scans.
+  float crop = 0;
+};
+
 /// One struct per architecture: each carries its own hyper-parameters.
-using Architecture = std::variant<PointNetSpec, PointNet2Spec, MinkUNetSpec>;
+using Architecture = std::variant<PointNetSpec, PointNet2Spec, MinkUNetSpec, PTv3Spec>;
 
 /// An architecture and what every architecture has. Defaults are documented in docs/learning.md.
 struct ModelSpec {
@@ -81,10 +106,15 @@ struct ModelSpec {
   /// inference (blocks.hpp); 0: whole scans. The sample size (input.points) then counts points per
   /// block. In model.json as "block_m", absent for whole scans.
   float block = 0;
-  /// "pointnet" | "pointnet2" | "minkunet34c" (model.json's architecture.kind).
+  /// "pointnet" | "pointnet2" | "minkunet34c" | "ptv3" (model.json's architecture.kind).
   std::string kind() const;
   /// Whether the network reads voxels (every point of its input, no fixed-size sample).
-  bool voxel_input() const { return std::holds_alternative<MinkUNetSpec>(arch); }
+  bool voxel_input() const { return std::holds_alternative<MinkUNetSpec>(arch) || std::holds_alternative<PTv3Spec>(arch); }
+  /// A voxel network's cell side (m); 0 for the others.
+  float voxel() const;
+  /// A voxel network's training crop side (m); 0 for whole scans and the other networks.
+  float train_crop() const;
+  void set_train_crop(float side);
 };
 
 /// PointNet++ default levels: the paper's radii 0.1/0.2/0.4/0.8 m scaled by `radius_scale` and
@@ -93,6 +123,12 @@ ModelSpec default_pointnet2_spec(FeatureSet f, int points, float radius_scale);
 ModelSpec default_pointnet_spec(FeatureSet f);
 /// MinkUNet34C as MinkowskiEngine defines it.
 ModelSpec default_minkunet_spec(FeatureSet f);
+/// PTv3 in the paper's configuration, or (small) a CPU-sized one: the same layout with half
+/// the channels, one block per stage and patches of 256 (docs/ptv3.md gives both costs).
+ModelSpec default_ptv3_spec(FeatureSet f, bool small = false);
+
+/// Throws InputError (prefixed by `source`) on an inconsistent PTv3 configuration.
+void check_ptv3_spec(const PTv3Spec& spec, const std::string& source);
 
 nlohmann::json to_json(const ModelSpec& spec);
 /// Throws InputError naming `source` on a malformed description.

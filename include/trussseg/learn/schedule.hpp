@@ -1,5 +1,6 @@
 #pragma once
 // Learning-rate schedule and stopping rule of the paper's training (§6.1.2).
+#include <cstdint>
 #include <limits>
 #include <nlohmann/json.hpp>
 
@@ -50,6 +51,34 @@ class EarlyStopping {
   int since_best_ = 0;
   int epoch_ = 0;
   int best_epoch_ = 0;
+};
+
+}  // namespace trussseg::learn
+
+namespace trussseg::learn {
+
+/// PyTorch's OneCycleLR (two phases, anneal_strategy "cos", cycle_momentum on), as Pointcept
+/// trains Point Transformer V3: the rate rises from max_lr / div to max_lr over the first
+/// pct_start of the steps and falls to max_lr / (div * final_div) at the last; Adam's beta1 moves
+/// the other way, max_momentum -> base_momentum -> max_momentum. Stateless: step s's values.
+class OneCycleSchedule {
+ public:
+  struct Config {
+    double pct_start = 0.04;   ///< Pointcept's PTv3 config
+    double div = 10;           ///< initial rate = max / div
+    double final_div = 100;    ///< final rate = initial / final_div
+    double base_momentum = 0.85, max_momentum = 0.95;  ///< PyTorch's defaults
+  };
+  /// total_steps >= 1 optimiser steps over the whole training.
+  OneCycleSchedule(std::int64_t total_steps, Config config);
+  /// The rate of a group whose peak is max_lr at step s (0-based; clamped to the last step).
+  double lr(double max_lr, std::int64_t s) const { return anneal(s, max_lr / config_.div, max_lr, max_lr / config_.div / config_.final_div); }
+  double momentum(std::int64_t s) const { return anneal(s, config_.max_momentum, config_.base_momentum, config_.max_momentum); }
+
+ private:
+  double anneal(std::int64_t s, double start, double peak, double end) const;
+  std::int64_t total_;
+  Config config_;
 };
 
 }  // namespace trussseg::learn

@@ -1,6 +1,8 @@
 #pragma once
 // Training of a segmentation network (paper §6.1.2): BCE loss, Adam, ReduceLROnPlateau, early
-// stopping on the validation loss, then decision thresholds from the validation scores.
+// stopping on the validation loss, then decision thresholds from the validation scores. Point
+// Transformer V3 trains as its authors' Pointcept does instead: cross-entropy + Lovász-softmax,
+// AdamW (the blocks' parameters at a tenth of the rate), a one-cycle schedule per step.
 #include <filesystem>
 #include <functional>
 #include <string>

@@ -28,11 +28,13 @@ struct TrainRequest {
   bool points_given = false;  ///< --points was on the command line (else --init keeps the base's count)
   float block = 0;            ///< --block: side of the square input blocks (m); 0 = whole scans
   bool block_given = false;   ///< --block was on the command line (else --init keeps the base's)
-  float voxel = 0.05f;        ///< --voxel: minkunet34c's voxel side (m)
+  float voxel = 0.05f;        ///< --voxel: minkunet34c's voxel side, ptv3's grid cell (m)
+  bool lr_given = false;      ///< --lr was on the command line (else each model's own default)
+  bool small = false;         ///< --small: ptv3's CPU-sized configuration instead of the paper's
   learn::TrainSettings opt;
 };
 
-inline constexpr int kLearnPluginVersion = 4;
+inline constexpr int kLearnPluginVersion = 5;
 
 /// What the plugin's entry point returns. Both functions throw InputError on bad input.
 struct LearnPlugin {
