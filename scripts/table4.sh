@@ -107,6 +107,8 @@ env=""
 [ -z "${SENSOR:-}" ] || env="${env}SENSOR=$SENSOR "
 [ "$limit" = 2 ] || env="${env}LIMIT=$limit "
 [ "$steps" = 3 ] || env="${env}STEPS=$steps "
+[ "$train_scans" = 8 ] || env="${env}TRAIN_SCANS=$train_scans "
+[ "$only" = . ] || env="${env}ROWS='$only' "
 cpu="$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1)"
 /usr/bin/python3 - "$tsv" "$doc" "$out/table4.md" "$(split_describe "$split")" "${#dirs[@]}" "$limit" "$steps" \
   "$train_scans" "$("$T" --version 2>/dev/null || echo unknown)" "$env" "$cpu" "$(nproc)" \
