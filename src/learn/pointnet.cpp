@@ -1,5 +1,7 @@
 #include "trussseg/learn/pointnet.hpp"
 
+#include <torch/torch.h>
+
 #include <tuple>
 
 #include "trussseg/core/error.hpp"
@@ -37,17 +39,17 @@ torch::Tensor PointNetSeg::forward(const PointBatch& batch) {
     std::tie(encoder_local, local) = local_->forward_pair(batch.feat, batch.offset, batch.query_feat, qoff);
   else
     encoder_local = local = local_->forward(batch.feat, batch.offset);
-  const torch::Tensor g = global_->forward(encoder_local, batch.offset);
+  // The head's first layer: its global part, one row per scan.
+  const torch::Tensor global = first_global_->forward(global_->forward_max(encoder_local, batch.offset));
+  if (separate && first_sn_ && !torch::GradMode::is_enabled()) return forward_folded(encoder_local, local, global, batch);
   std::vector<torch::Tensor> per_scan, per_scan_encoder;
   per_scan.reserve(qoff.size());
   const torch::Tensor local_part = first_local_->forward(local);
   const torch::Tensor encoder_part = separate ? first_local_->forward(encoder_local) : local_part;
   for (std::size_t b = 0; b < batch.offset.size(); ++b) {
-    const std::int64_t e0 = begin_of(batch.offset, b), e1 = batch.offset[b];
-    const std::int64_t q0 = begin_of(qoff, b), q1 = qoff[b];
-    const torch::Tensor global = first_global_->forward(std::get<0>(g.slice(0, e0, e1).max(0, /*keepdim=*/true)));
-    per_scan.push_back(local_part.slice(0, q0, q1) + global);
-    if (separate) per_scan_encoder.push_back(encoder_part.slice(0, e0, e1) + global);
+    const torch::Tensor g = global.slice(0, std::int64_t(b), std::int64_t(b) + 1);
+    per_scan.push_back(local_part.slice(0, begin_of(qoff, b), qoff[b]) + g);
+    if (separate) per_scan_encoder.push_back(encoder_part.slice(0, begin_of(batch.offset, b), batch.offset[b]) + g);
   }
   const torch::Tensor first = torch::cat(per_scan, 0);
   if (!separate || first_bn_) {
@@ -57,6 +59,30 @@ torch::Tensor PointNetSeg::forward(const PointBatch& batch) {
   auto [fe, fq] = first_sn_->forward_pair(torch::cat(per_scan_encoder, 0), batch.offset, first, qoff);
   // The head runs on the encoder rows only for their statistics.
   return out_->forward(head_->forward_pair(torch::relu(fe), batch.offset, torch::relu(fq), qoff).second).squeeze(1);
+}
+
+torch::Tensor PointNetSeg::forward_folded(const torch::Tensor& encoder_local, const torch::Tensor& local,
+                                          const torch::Tensor& global, const PointBatch& batch) {
+  // As forward's ScanNorm path, with the head's first normalization folded into its weights per
+  // scan (SharedMlp::forward_pair does the same for the other layers): the query rows go through
+  // one matrix product and an in-place ReLU, never through separate normalization passes.
+  const auto& qoff = batch.qoffset();
+  torch::Tensor e = first_local_->forward(encoder_local);
+  torch::Tensor q = torch::empty({local.size(0), e.size(1)}, local.options());
+  const torch::Tensor weight_t = first_local_->weight.t();
+  for (std::size_t b = 0; b < batch.offset.size(); ++b) {
+    const torch::Tensor g = global.slice(0, std::int64_t(b), std::int64_t(b) + 1);
+    torch::Tensor rows = e.slice(0, begin_of(batch.offset, b), batch.offset[b]);
+    rows.add_(g);
+    const auto [scale, shift] = first_sn_->affine(rows);
+    const std::int64_t q0 = begin_of(qoff, b), q1 = qoff[b];
+    if (q1 > q0) {
+      torch::Tensor out = q.slice(0, q0, q1);
+      torch::addmm_out(out, (first_local_->bias + g) * scale + shift, local.slice(0, q0, q1), weight_t * scale);
+    }
+    rows.mul_(scale).add_(shift);
+  }
+  return out_->forward(head_->forward_pair(e.relu_(), batch.offset, q.relu_(), qoff).second).squeeze(1);
 }
 
 }  // namespace trussseg::learn

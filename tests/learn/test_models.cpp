@@ -260,6 +260,56 @@ TEST(PointNet, QueryPointsTakeTheEncoderSamplesStatistics) {
   EXPECT_TRUE(torch::allclose(sub, all.index({torch::tensor(rows)}), 1e-4, 1e-5));
 }
 
+TEST(PointNet, FoldedInferenceEqualsTheAutogradComposition) {
+  // Without autograd, SharedMlp and the PointNet head fold each normalization into the layer's
+  // weights (per scan for ScanNorm, once for BatchNorm's running statistics) and take the global
+  // max before normalizing. The reference is the same module with autograd on, which runs the plain
+  // composition of libtorch's operations (linear, normalization, ReLU, max).
+  const ScanData a = bar_scan(54), other = bar_scan(55);
+  for (const Norm norm : {Norm::scan, Norm::batch}) {
+    ModelSpec spec = small_pointnet(parse_feature_set("VC"));
+    std::get<PointNetSpec>(spec.arch).norm = norm;
+    torch::manual_seed(6);
+    auto net = make_model(spec);
+    // Non-trivial BatchNorm statistics and affine parameters (fresh ones are 0/1: folding them
+    // would be an identity and prove nothing); negative scales exercise the min branch of the max.
+    {
+      torch::NoGradGuard no_grad;
+      for (auto& b : net->named_buffers())
+        if (b.key().find("running_var") != std::string::npos) b.value().uniform_(0.5, 2.0);
+        else if (b.key().find("running_mean") != std::string::npos) b.value().uniform_(-0.5, 0.5);
+      for (auto& p : net->named_parameters())
+        if (p.key().find("bn") != std::string::npos || p.key().find("sn") != std::string::npos) p.value().uniform_(-1.0, 1.5);
+    }
+    net->eval();
+    std::mt19937_64 rng(7);
+    const auto enc_a = sample_points(a, 180, rng), enc_o = sample_points(other, 140, rng);
+    BatchBuilder b(spec.features, net->centred_input());
+    b.add(a, enc_a, a.valid, {}, rng);  // queries: every valid point, as in inference
+    b.add(other, enc_o, other.valid, {}, rng);
+    const PointBatch batch = b.batch();
+    const torch::Tensor reference = net->forward(batch).detach();  // autograd on
+    ASSERT_TRUE(torch::GradMode::is_enabled());
+    torch::Tensor folded;
+    {
+      c10::InferenceMode inference;
+      folded = net->forward(batch);
+    }
+    ASSERT_EQ(folded.sizes(), reference.sizes());
+    EXPECT_TRUE(torch::allclose(folded, reference, 1e-4, 1e-4))
+        << to_string(norm) << ": max |diff| " << (folded - reference).abs().max().item<double>();
+    // The max over rows saw both signs of scale.
+    if (norm == Norm::scan) {
+      std::size_t negative = 0;
+      for (auto& p : net->named_parameters())
+        if (p.key().find("global_mlp") != std::string::npos && p.key().find("weight") != std::string::npos &&
+            p.key().find("sn") != std::string::npos)
+          negative += (p.value() < 0).sum().item<std::int64_t>();
+      EXPECT_GT(negative, 0u);
+    }
+  }
+}
+
 TEST(ModelSpec, NormIsRecordedAndOlderPointNetDescriptionsMeanBatchNorm) {
   const ModelSpec spec = small_pointnet(parse_feature_set("VC"));
   nlohmann::json j = to_json(spec);

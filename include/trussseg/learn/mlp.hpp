@@ -29,6 +29,10 @@ class ScanNormImpl : public torch::nn::Module {
   std::pair<torch::Tensor, torch::Tensor> forward_pair(const torch::Tensor& reference,
                                                        const std::vector<std::int64_t>& ref_offset,
                                                        const torch::Tensor& x, const std::vector<std::int64_t>& offset);
+  /// The per-channel (scale, shift), each (1, channels), with which forward normalizes the rows of
+  /// one scan: forward(rows) == rows * scale + shift. Lets inference fold the normalization into the
+  /// layer before it instead of running it as separate passes over the rows.
+  std::pair<torch::Tensor, torch::Tensor> affine(const torch::Tensor& rows) const;
 
  private:
   torch::Tensor weight_, bias_;
@@ -48,9 +52,26 @@ class SharedMlp : public torch::nn::Module {
   /// taking the encoder rows' statistics (ScanNorm::forward_pair; BatchNorm uses its own).
   std::pair<torch::Tensor, torch::Tensor> forward_pair(torch::Tensor encoder, const std::vector<std::int64_t>& enc_offset,
                                                        torch::Tensor query, const std::vector<std::int64_t>& query_offset);
+  /// Per scan, the channel-wise max over its rows of forward(x, offset): (scans, out_channels).
+  /// Without autograd the last layer's output is never materialized normalized: the max of
+  /// relu(a y + b) over rows is relu(a max(y) + b) for a >= 0 and relu(a min(y) + b) otherwise.
+  torch::Tensor forward_max(torch::Tensor x, const std::vector<std::int64_t>& offset);
   int out_channels() const { return out_; }
 
+  /// The per-channel (scale, shift) that layer i's normalization applies to its rows (one scan's
+  /// rows for ScanNorm; BatchNorm's running statistics, the module being in eval mode).
+  std::pair<torch::Tensor, torch::Tensor> layer_affine(std::size_t i, const torch::Tensor& rows) const;
+
  private:
+  /// Without autograd (inference), each layer's normalization is folded into its linear map
+  /// (one matrix product and an in-place ReLU per layer); the same values up to rounding.
+  bool folded() const;
+  torch::Tensor forward_layers(torch::Tensor x, const std::vector<std::int64_t>& offset, std::size_t layers);
+  std::pair<torch::Tensor, torch::Tensor> forward_pair_folded(torch::Tensor encoder,
+                                                              const std::vector<std::int64_t>& enc_offset,
+                                                              torch::Tensor query,
+                                                              const std::vector<std::int64_t>& query_offset);
+
   std::vector<torch::nn::Linear> linear_;
   std::vector<torch::nn::BatchNorm1d> bn_;  // one per layer with Norm::batch
   std::vector<ScanNorm> sn_;                // one per layer with Norm::scan

@@ -19,6 +19,8 @@ class PointNetSeg : public SegmentationNet {
   bool centred_input() const override { return false; }
 
  private:
+  torch::Tensor forward_folded(const torch::Tensor& encoder_local, const torch::Tensor& local,
+                               const torch::Tensor& global, const PointBatch& batch);
   std::shared_ptr<SharedMlp> local_, global_, head_;
   torch::nn::Linear first_local_{nullptr}, first_global_{nullptr};
   torch::nn::BatchNorm1d first_bn_{nullptr};  // Norm::batch
