@@ -18,12 +18,14 @@
 #   NICE [0]           niceness of the evaluate runs
 #   RENDER_ONLY [0]    1: run nothing, write the table from the worlds already scored (a run that
 #                      was cut off still gives its complete worlds; the table says how many)
-# Each model is scored world by world, the worlds of both structures interleaved, one JSON per
-# (model, structure, world, rule) under OUTDIR/json, redone when the model is newer; so a run cut
-# off early gives whole worlds of both structures. A structure's row pools its worlds: mean IoU
-# over all their scans. The table goes to OUTDIR/figure7.md and, for SPLIT=test with the default
-# sensor and votes, to docs/figure7.md (docs/figure7-SPLIT[-SENSOR][-vN].md otherwise), the file
-# the README quotes. The paper's values are read from scripts/figure7_paper.csv.
+# Each model is scored world by world, the worlds of both structures interleaved: one evaluate run
+# per (model, structure, world) scores every rule from one inference pass and writes one JSON per
+# (model, structure, world, rule) under OUTDIR/json; a world is redone (all its rules) when one of
+# its JSONs is missing or older than the model; so a run cut off early gives whole worlds of both
+# structures. A structure's row pools its worlds: mean IoU over all their scans. The table goes to
+# OUTDIR/figure7.md and, for SPLIT=test with the default sensor and votes, to docs/figure7.md
+# (docs/figure7-SPLIT[-SENSOR][-vN].md otherwise), the file the README quotes. The paper's values
+# are read from scripts/figure7_paper.csv.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 . "$here/scripts/lib/splits.sh"
@@ -33,6 +35,7 @@ split="${SPLIT:-test}"
 split_check "$split" || exit 2
 data="${DATA:-$here/data/splits}"
 rules="${RULES:-pr roc}"
+rules_list="$(echo $rules | tr ' ' ,)"  # evaluate --threshold pr,roc: every rule from one pass
 per_world="${PER_WORLD:-0}"
 niceness="${NICE:-0}"
 py=/usr/bin/python3
@@ -55,15 +58,19 @@ if [ "${RENDER_ONLY:-0}" = 0 ]; then
       name="$(basename "$m")"
       for set in $SPLIT_PAPER_SCENES; do
         world="$data/$split/$(split_sensor_tag)/$set/s$seed"
+        base="$out/json/$name.$stag.$set.s$seed.n$per_world$vtag"  # + .RULE.json
+        stale=0
         for rule in $rules; do
-          j="$out/json/$name.$stag.$set.s$seed.n$per_world$vtag.$rule.json"
-          if [ ! -s "$j" ] || [ "$m/model.pt" -nt "$j" ] || [ "$m/model.json" -nt "$j" ]; then
-            echo "figure7: $name on $set seed $seed ($rule)" >&2
-            nice -n "$niceness" "$T" evaluate --method learned --model "$m" --threshold "$rule" --votes "$votes" \
-              --limit "$per_world" --data "$world" --json "$j.part" >/dev/null
-            mv "$j.part" "$j"
-          fi
+          j="$base.$rule.json"
+          if [ ! -s "$j" ] || [ "$m/model.pt" -nt "$j" ] || [ "$m/model.json" -nt "$j" ]; then stale=1; fi
         done
+        if [ "$stale" = 1 ]; then
+          echo "figure7: $name on $set seed $seed ($rules_list)" >&2
+          # evaluate writes $base.RULE.json.part for every rule, each complete before it is moved.
+          nice -n "$niceness" "$T" evaluate --method learned --model "$m" --threshold "$rules_list" --votes "$votes" \
+            --limit "$per_world" --data "$world" --json "$base.{threshold}.json.part" >/dev/null
+          for rule in $rules; do mv "$base.$rule.json.part" "$base.$rule.json"; done
+        fi
       done
     done
   done

@@ -3,7 +3,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -70,14 +72,38 @@ std::vector<std::pair<std::size_t, std::filesystem::path>> list_clouds(const Eva
   return clouds;
 }
 
-void run(const EvaluateOptions& o) {
-  const auto files = list_clouds(o);
-  const CloudSegmenter segment = make_segmenter(o.method);
+// `{threshold}` in --json/--csv: each threshold's report goes to its own file, named by the
+// threshold as given (pr, roc, 0.5). Required with several thresholds, so that none overwrites another.
+constexpr std::string_view kThresholdPlaceholder = "{threshold}";
 
-  EvaluationReport report;
-  report.method = o.method.method;
-  report.variant = method_variant(o.method);
-  report.data = o.data;
+std::string output_path(const std::string& templ, const std::string& threshold) {
+  std::string path = templ;
+  for (std::size_t at = path.find(kThresholdPlaceholder); at != std::string::npos;
+       at = path.find(kThresholdPlaceholder, at + threshold.size()))
+    path.replace(at, kThresholdPlaceholder.size(), threshold);
+  return path;
+}
+
+void run(const EvaluateOptions& o) {
+  // Several thresholds: one inference pass, one full report per threshold from its scores.
+  MethodOptions method = o.method;
+  const std::vector<std::string> thresholds = evaluate_thresholds(method);
+  const bool several = thresholds.size() > 1;
+  if (several)
+    for (const auto& [option, path] : {std::pair{"--json", &o.json}, std::pair{"--csv", &o.csv}})
+      if (!path->empty() && path->find(kThresholdPlaceholder) == std::string::npos)
+        throw InputError(std::string(option) + ": several thresholds need {threshold} in the file name ('" + *path +
+                         "'), one file per threshold");
+  const auto files = list_clouds(o);
+  const CloudSegmenter segment = make_segmenter(method);
+
+  std::vector<EvaluationReport> reports(thresholds.size());
+  for (std::size_t k = 0; k < reports.size(); ++k) {
+    reports[k].method = method.method;
+    // One threshold: the variant as it always was; several: each report says which it is.
+    reports[k].variant = method_variant(method) + (several ? ":threshold=" + thresholds[k] : "");
+    reports[k].data = o.data;
+  }
   for (const auto& [set, f] : files) {
     const PointCloud cloud = read_pcd(f);
     require_valid_points(cloud, f.string());
@@ -86,26 +112,39 @@ void run(const EvaluateOptions& o) {
     const auto start = std::chrono::steady_clock::now();
     const CloudDecision decision = segment(cloud);
     const auto stop = std::chrono::steady_clock::now();
+    if (decision.more_pred.size() != thresholds.size() - 1)
+      throw std::logic_error("evaluate: the segmenter decided " + std::to_string(decision.more_pred.size() + 1) +
+                             " thresholds, " + std::to_string(thresholds.size()) + " asked for");
 
     CloudEvaluation e;
     e.file = f.filename().string();
     e.set = set;
     e.points = cloud.size();
     for (auto t : truth) e.valid += t >= 0;
-    e.counts = confusion(truth, decision.pred);
-    e.latency_ms = std::chrono::duration<double, std::milli>(stop - start).count();
-    report.clouds.push_back(std::move(e));
+    e.latency_ms = std::chrono::duration<double, std::milli>(stop - start).count();  // the one pass's
+    for (std::size_t k = 0; k < reports.size(); ++k) {
+      e.counts = confusion(truth, k == 0 ? decision.pred : decision.more_pred[k - 1]);
+      reports[k].clouds.push_back(e);
+    }
   }
-  finalize(report);
-  report.peak_rss_mb = peak_rss_mb();
-
-  if (!o.json.empty())
-    write_file_atomically(o.json, [&](std::ostream& out) {
-      // File names need not be UTF-8: invalid bytes become U+FFFD instead of a JSON exception.
-      out << to_json(report).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
-    });
-  if (!o.csv.empty()) write_file_atomically(o.csv, [&](std::ostream& out) { out << to_csv(report); });
-  print_report(report, o.per_cloud);
+  const double rss = peak_rss_mb();
+  for (std::size_t k = 0; k < reports.size(); ++k) {
+    EvaluationReport& report = reports[k];
+    finalize(report);
+    report.peak_rss_mb = rss;
+    const std::string json = output_path(o.json, thresholds[k]);
+    const std::string csv = output_path(o.csv, thresholds[k]);
+    if (!json.empty())
+      write_file_atomically(json, [&](std::ostream& out) {
+        // File names need not be UTF-8: invalid bytes become U+FFFD instead of a JSON exception.
+        out << to_json(report).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+      });
+    if (!csv.empty()) write_file_atomically(csv, [&](std::ostream& out) { out << to_csv(report); });
+  }
+  for (std::size_t k = 0; k < reports.size(); ++k) {
+    if (several) std::printf("%sthreshold %s\n", k ? "\n" : "", thresholds[k].c_str());
+    print_report(reports[k], o.per_cloud);
+  }
 }
 
 }  // namespace
@@ -118,8 +157,9 @@ void add_evaluate_command(CLI::App& app) {
                  "directories of labelled PCD files (several: one set, e.g. the worlds of a split; the mean and "
                  "pooled metrics are over all their clouds, the JSON's `sets` has each directory's)")
       ->required();
-  cmd->add_option("--json", options->json, "write the report as JSON");
-  cmd->add_option("--csv", options->csv, "write one CSV row per cloud");
+  cmd->add_option("--json", options->json,
+                  "write the report as JSON ({threshold} in the name: the threshold; required with several)");
+  cmd->add_option("--csv", options->csv, "write one CSV row per cloud ({threshold} as for --json)");
   cmd->add_option("--label-field", options->label_field, "ground-truth field (structure = value > 0)")
       ->capture_default_str();
   cmd->add_option("--limit", options->limit, "evaluate only the first N clouds of each directory (0 = all)")->check(CLI::NonNegativeNumber);

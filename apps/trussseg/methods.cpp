@@ -1,6 +1,7 @@
 #include "methods.hpp"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 
 #include "learn_plugin.hpp"
 #include "trussseg/config/analytical_config_yaml.hpp"
@@ -17,7 +18,8 @@ void add_method_options(CLI::App& cmd, MethodOptions& o) {
   cmd.add_option("--mode", o.mode, "analytical mode (default: the config's, else 'improved')");
   cmd.add_option("--config", o.config, "analytical YAML config (see configs/analytical/)");
   cmd.add_option("--model", o.learned.model_dir, "learned model directory (see models/)");
-  cmd.add_option("--threshold", o.learned.threshold, "learned decision threshold: pr, roc or a value in [0,1]")
+  cmd.add_option("--threshold", o.learned.threshold, "learned decision threshold: pr, roc or a value in [0,1]; evaluate takes several, "
+                 "comma-separated (pr,roc), scored from one inference pass")
       ->capture_default_str();
   cmd.add_option("--device", o.learned.device, "learned inference device: cpu or cuda[:N]")->capture_default_str();
   cmd.add_option("--points", o.learned.points,
@@ -42,6 +44,8 @@ AnalyticalConfig analytical_config(const MethodOptions& o) {
 }  // namespace
 
 CloudSegmenter make_segmenter(const MethodOptions& o) {
+  if (o.learned.threshold.find(',') != std::string::npos)
+    throw InputError("--threshold: one threshold only (a comma-separated list is for evaluate)");
   if (o.method == "learned") {
     if (o.learned.model_dir.empty()) throw InputError("--model: required with --method learned");
     if (!o.mode.empty() || !o.config.empty()) throw InputError("--mode/--config: only for --method analytical");
@@ -53,8 +57,32 @@ CloudSegmenter make_segmenter(const MethodOptions& o) {
   return [segmenter](const PointCloud& cloud) {
     const auto points = cloud.positions();
     AnalyticalResult result = segmenter->segment(points, cloud.width, cloud.height);
-    return CloudDecision{std::move(result.pred), {}};
+    CloudDecision d;
+    d.pred = std::move(result.pred);
+    return d;
   };
+}
+
+std::vector<std::string> evaluate_thresholds(MethodOptions& o) {
+  std::vector<std::string> names;
+  const std::string& list = o.learned.threshold;
+  for (std::size_t start = 0;;) {
+    const std::size_t comma = std::min(list.find(',', start), list.size());
+    names.push_back(list.substr(start, comma - start));
+    if (comma == list.size()) break;
+    start = comma + 1;
+  }
+  if (names.size() == 1) return names;  // one threshold: as it always was (the plugin checks it)
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (names[i].empty()) throw InputError("--threshold: empty item in '" + list + "'");
+    for (std::size_t j = 0; j < i; ++j)
+      if (names[j] == names[i]) throw InputError("--threshold: '" + names[i] + "' given twice");
+  }
+  if (o.method != "learned")
+    throw InputError("--threshold: several thresholds need --method learned (--method analytical has none)");
+  o.learned.threshold = names.front();
+  o.learned.more_thresholds.assign(names.begin() + 1, names.end());
+  return names;
 }
 
 std::string method_variant(const MethodOptions& o) {
