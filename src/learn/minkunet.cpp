@@ -3,7 +3,7 @@
 #include <torch/torch.h>
 
 #include "trussseg/core/error.hpp"
-#include "trussseg/learn/voxelize.hpp"
+#include "trussseg/learn/batch_cells.hpp"
 
 namespace trussseg::learn {
 
@@ -104,68 +104,11 @@ torch::Tensor MinkUNet::forward_voxels(const torch::Tensor& coords, const torch:
   return final_->forward(x).feats.squeeze(1);
 }
 
-namespace {
-
-/// The rows of a (rows, 3) float CPU tensor as points.
-std::span<const Eigen::Vector3f> as_points(const torch::Tensor& coord) {
-  return {reinterpret_cast<const Eigen::Vector3f*>(coord.data_ptr<float>()), std::size_t(coord.size(0))};
-}
-
-void check_extent(const torch::Tensor& coord, float voxel) {
-  if (coord.numel() > 0 && !(coord.abs().max().item<double>() / voxel < sparse::kCoordLimit - 1))
-    throw InputError("minkunet: a point lies more than " + std::to_string(sparse::kCoordLimit - 1) + " voxels from the origin");
-}
-
-/// The voxel a point falls in, exactly as voxelize() computes it.
-Eigen::Vector3i voxel_of(const Eigen::Vector3f& p, float voxel) { return (p / voxel).array().floor().cast<int>(); }
-
-}  // namespace
-
 torch::Tensor MinkUNet::forward(const PointBatch& batch) {
-  const torch::Tensor coord = batch.coord.to(torch::kCPU, torch::kFloat32).contiguous();
-  check_extent(coord, spec_.voxel);
-  // Voxels of each scan (learn/voxelize), batch index first.
-  std::vector<std::int32_t> voxels;
-  torch::Tensor inverse = torch::empty({coord.size(0)}, torch::kInt64);
-  std::int64_t* inv = inverse.data_ptr<std::int64_t>();
-  for (std::size_t b = 0; b < batch.offset.size(); ++b) {
-    const std::int64_t first = begin_of(batch.offset, b);
-    const Voxelization v = voxelize(as_points(coord).subspan(std::size_t(first), std::size_t(batch.offset[b] - first)), spec_.voxel);
-    const std::int64_t base = std::int64_t(voxels.size() / 4);
-    for (const auto& c : v.voxel) voxels.insert(voxels.end(), {std::int32_t(b), c.x(), c.y(), c.z()});
-    for (std::size_t i = 0; i < v.inverse.size(); ++i) {
-      if (v.inverse[i] < 0) throw InputError("minkunet: non-finite input coordinate");
-      inv[first + std::int64_t(i)] = base + v.inverse[i];
-    }
-  }
-  const std::int64_t n = std::int64_t(voxels.size() / 4);
-  const torch::Tensor coords = torch::from_blob(voxels.data(), {n, 4}, torch::kInt32).clone();
-  const torch::Device device = batch.feat.device();
-  const torch::Tensor idx = inverse.to(device);
-  // Mean of each voxel's points' features.
-  const torch::Tensor count = torch::zeros({n}, batch.feat.options()).index_add_(0, idx, torch::ones({coord.size(0)}, batch.feat.options()));
-  const torch::Tensor feats = torch::zeros({n, batch.feat.size(1)}, batch.feat.options()).index_add_(0, idx, batch.feat) / count.unsqueeze(1);
-  const torch::Tensor logits = forward_voxels(coords, feats);
-  if (!batch.has_query()) return logits.index_select(0, idx);
-  // Query points score as their voxel; one outside every encoded voxel (possible only when the
-  // encoder saw a subsample) gets logit 0.
-  const torch::Tensor qcoord = batch.query_coord.to(torch::kCPU, torch::kFloat32).contiguous();
-  check_extent(qcoord, spec_.voxel);
-  sparse::CoordHashTable table{std::size_t(n)};
-  for (std::int64_t i = 0; i < n; ++i) {
-    const std::int32_t* c = voxels.data() + 4 * i;
-    table.insert(sparse::pack_coord(c[0], c[1], c[2], c[3]), std::int32_t(i));
-  }
-  torch::Tensor rows = torch::empty({qcoord.size(0)}, torch::kInt64);
-  std::int64_t* r = rows.data_ptr<std::int64_t>();
-  const auto q = as_points(qcoord);
-  for (std::size_t b = 0; b < batch.query_offset.size(); ++b)
-    for (std::int64_t i = begin_of(batch.query_offset, b); i < batch.query_offset[b]; ++i) {
-      const Eigen::Vector3i c = voxel_of(q[std::size_t(i)], spec_.voxel);
-      const std::int32_t row = table.find(sparse::pack_coord(std::int32_t(b), c.x(), c.y(), c.z()));
-      r[i] = row < 0 ? n : std::int64_t(row);
-    }
-  return torch::cat({logits, torch::zeros({1}, logits.options())}).index_select(0, rows.to(device));
+  // Voxels at their absolute coordinates (see CellOrigin), batch index first.
+  const CellOptions o{spec_.voxel, CellOrigin::absolute, "minkunet", "voxels"};
+  const BatchCells cells = batch_cells(batch, o);
+  return point_scores(cells, batch, forward_voxels(cells.grid, cells.feat), o);
 }
 
 }  // namespace trussseg::learn

@@ -4,9 +4,7 @@
 
 #include <numeric>
 
-#include "trussseg/core/error.hpp"
-#include "trussseg/learn/sparse/coord_hash.hpp"
-#include "trussseg/learn/voxelize.hpp"
+#include "trussseg/learn/batch_cells.hpp"
 
 namespace trussseg::learn {
 
@@ -111,71 +109,13 @@ torch::Tensor PointTransformerV3::forward_cells(const torch::Tensor& grid, const
   return head_->forward(p.feat);
 }
 
-namespace {
-
-std::span<const Eigen::Vector3f> as_points(const torch::Tensor& coord) {
-  return {reinterpret_cast<const Eigen::Vector3f*>(coord.data_ptr<float>()), std::size_t(coord.size(0))};
-}
-
-void check_extent(const torch::Tensor& coord, float grid) {
-  if (coord.numel() > 0 && !(coord.abs().max().item<double>() / grid < sparse::kCoordLimit / 2 - 1))
-    throw InputError("ptv3: a point lies more than " + std::to_string(sparse::kCoordLimit / 2 - 1) + " cells from the origin");
-}
-
-}  // namespace
-
 torch::Tensor PointTransformerV3::forward(const PointBatch& batch) {
-  const torch::Tensor coord = batch.coord.to(torch::kCPU, torch::kFloat32).contiguous();
-  check_extent(coord, spec_.grid);
-  // Cells of each scan, shifted so that the scan's smallest cell is 0 on every axis.
-  std::vector<std::int32_t> cells;
-  std::vector<Eigen::Vector3i> lowest;
-  torch::Tensor inverse = torch::empty({coord.size(0)}, torch::kInt64);
-  std::int64_t* inv = inverse.data_ptr<std::int64_t>();
-  for (std::size_t b = 0; b < batch.offset.size(); ++b) {
-    const std::int64_t first = begin_of(batch.offset, b);
-    const Voxelization v = voxelize(as_points(coord).subspan(std::size_t(first), std::size_t(batch.offset[b] - first)), spec_.grid);
-    Eigen::Vector3i lo = Eigen::Vector3i::Zero();
-    if (!v.voxel.empty()) {
-      lo = v.voxel[0];
-      for (const auto& c : v.voxel) lo = lo.cwiseMin(c);
-    }
-    lowest.push_back(lo);
-    const std::int64_t base = std::int64_t(cells.size() / 4);
-    for (const auto& c : v.voxel) cells.insert(cells.end(), {std::int32_t(b), c.x() - lo.x(), c.y() - lo.y(), c.z() - lo.z()});
-    for (std::size_t i = 0; i < v.inverse.size(); ++i) {
-      if (v.inverse[i] < 0) throw InputError("ptv3: non-finite input coordinate");
-      inv[first + std::int64_t(i)] = base + v.inverse[i];
-    }
-  }
-  const std::int64_t n = std::int64_t(cells.size() / 4);
-  const torch::Tensor grid = torch::from_blob(cells.data(), {n, 4}, torch::kInt32).clone();
-  const torch::Device device = batch.feat.device();
-  const torch::Tensor idx = inverse.to(device);
-  const torch::Tensor count = torch::zeros({n}, batch.feat.options()).index_add_(0, idx, torch::ones({coord.size(0)}, batch.feat.options()));
-  const torch::Tensor feats = torch::zeros({n, batch.feat.size(1)}, batch.feat.options()).index_add_(0, idx, batch.feat) / count.unsqueeze(1);
-  const torch::Tensor logits2 = forward_cells(grid, feats);
-  const torch::Tensor logit = logits2.select(1, 1) - logits2.select(1, 0);
-  if (!batch.has_query()) return logit.index_select(0, idx);
-  // Query points score as their cell; one in no encoded cell (possible only when the encoder saw a
-  // subsample) gets logit 0.
-  const torch::Tensor qcoord = batch.query_coord.to(torch::kCPU, torch::kFloat32).contiguous();
-  check_extent(qcoord, spec_.grid);
-  sparse::CoordHashTable table{std::size_t(n)};
-  for (std::int64_t i = 0; i < n; ++i) {
-    const std::int32_t* c = cells.data() + 4 * i;
-    table.insert(sparse::pack_coord(c[0], c[1], c[2], c[3]), std::int32_t(i));
-  }
-  torch::Tensor rows = torch::empty({qcoord.size(0)}, torch::kInt64);
-  std::int64_t* r = rows.data_ptr<std::int64_t>();
-  const auto q = as_points(qcoord);
-  for (std::size_t b = 0; b < batch.query_offset.size(); ++b)
-    for (std::int64_t i = begin_of(batch.query_offset, b); i < batch.query_offset[b]; ++i) {
-      const Eigen::Vector3i c = (q[std::size_t(i)] / spec_.grid).array().floor().cast<int>().matrix() - lowest[b];
-      const std::int32_t row = table.find(sparse::pack_coord(std::int32_t(b), c.x(), c.y(), c.z()));
-      r[i] = row < 0 ? n : std::int64_t(row);
-    }
-  return torch::cat({logit, torch::zeros({1}, logit.options())}).index_select(0, rows.to(device));
+  // Cells of each scan shifted so that the scan's smallest cell is 0 on every axis (serialization
+  // codes take non-negative coordinates).
+  const CellOptions o{spec_.grid, CellOrigin::scan_minimum, "ptv3", "cells"};
+  const BatchCells cells = batch_cells(batch, o);
+  const torch::Tensor logits2 = forward_cells(cells.grid, cells.feat);
+  return point_scores(cells, batch, logits2.select(1, 1) - logits2.select(1, 0), o);
 }
 
 }  // namespace trussseg::learn
