@@ -147,11 +147,12 @@ bool in_ground_slab(const AnalyticalResult& res, float threshold, const Eigen::V
   return res.plane_found && std::abs(plane_distance(res.plane, p)) <= threshold;
 }
 
-/// Per point: 1 if it has a finite position. NaN points (no return) take part in no stage and
-/// end as background.
-std::vector<std::uint8_t> finite_mask(std::span<const Eigen::Vector3f> points) {
+/// Per point: 1 if it has a finite position and is not `excluded` (the mixed-pixel filter's
+/// verdicts; empty: none). NaN points (no return) and excluded ones take part in no stage and end
+/// as background.
+std::vector<std::uint8_t> finite_mask(std::span<const Eigen::Vector3f> points, std::span<const std::uint8_t> excluded) {
   std::vector<std::uint8_t> valid(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) valid[i] = points[i].allFinite();
+  for (std::size_t i = 0; i < points.size(); ++i) valid[i] = points[i].allFinite() && (excluded.empty() || !excluded[i]);
   return valid;
 }
 
@@ -160,7 +161,7 @@ std::vector<std::uint8_t> finite_mask(std::span<const Eigen::Vector3f> points) {
 /// the slab is coarse ground, every other one structure.
 void coarse_step(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points,
                  const std::vector<std::uint8_t>& valid, AnalyticalResult& res, Clock::time_point& t) {
-  const std::vector<Eigen::Vector3f> voxels = voxel_grid_centroids(points, c.voxel_leaf);
+  const std::vector<Eigen::Vector3f> voxels = voxel_grid_centroids(points, c.voxel_leaf, valid);
   res.timings.voxel_ms = ms_since(t);
   PlaneFit fit = fit_plane_ransac(voxels, c.ransac);
   if (fit.found && c.plane_to_densest_layer)
@@ -313,9 +314,10 @@ void propagate_votes(const AnalyticalConfig& c, std::span<const Eigen::Vector3f>
 
 /// The whole pipeline on every point (row_step aside): coarse step, fine step (normals, region
 /// growing, then the paper's region test or the improved mode's shape classes and votes), density
-/// filter. Each stage's time goes to res.timings.
-AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points, int width,
-                                  int height) {
+/// filter. Each stage's time goes to res.timings. Points with excluded[i] != 0 (empty: none) are
+/// treated as no-return rays by every stage, as NaN points are.
+AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points,
+                                  std::span<const std::uint8_t> excluded, int width, int height) {
   const auto t_start = Clock::now();
   auto t = t_start;
   AnalyticalResult res;
@@ -324,7 +326,7 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
   res.coarse_ground.assign(n, 0);
   res.region.assign(n, -1);
   if (!is_organized_layout(n, width, height)) width = height = 0;
-  const std::vector<std::uint8_t> valid = finite_mask(points);
+  const std::vector<std::uint8_t> valid = finite_mask(points, excluded);
 
   if (c.coarse) coarse_step(c, points, valid, res, t);
 
@@ -359,7 +361,8 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
   }
 
   if (c.density) {
-    density_filter(points, res.pred, c.density_filter, lists_cover_all ? &lists : nullptr);
+    density_filter(points, res.pred, c.density_filter, lists_cover_all ? &lists : nullptr,
+                   excluded.empty() ? std::span<const std::uint8_t>{} : std::span<const std::uint8_t>(valid));
     res.timings.density_ms = ms_since(t);
   }
   for (std::size_t i = 0; i < n; ++i)
@@ -374,9 +377,10 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
 /// neighbour the fine step could have used. With none that near (far ground, whose rings spread
 /// apart; an edge with background behind) it keeps the coarse decision, as points in no region
 /// do. Coarse ground is decided for every point by the plane itself. Cluster reports describe the
-/// segmented rows.
-AnalyticalResult segment_every_nth_row(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points, int width,
-                                       int height) {
+/// segmented rows. Excluded points (as in segment_all_rows) are no-return rays in the copied rows
+/// and get no decision of their own.
+AnalyticalResult segment_every_nth_row(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points,
+                                       std::span<const std::uint8_t> excluded, int width, int height) {
   const auto t_start = Clock::now();
   const int step = c.row_step;
   const int sub_height = (height + step - 1) / step;
@@ -384,8 +388,13 @@ AnalyticalResult segment_every_nth_row(const AnalyticalConfig& c, std::span<cons
   std::vector<Eigen::Vector3f> sub(std::size_t(sub_height) * w);
   for (int r = 0; r < sub_height; ++r)
     std::copy_n(points.begin() + std::ptrdiff_t(std::size_t(r) * step * w), w, sub.begin() + std::ptrdiff_t(std::size_t(r) * w));
+  // The rows are a copy anyway: excluded pixels become NaN in it, so the sub-image needs no mask.
+  if (!excluded.empty())
+    for (std::size_t r = 0; r < std::size_t(sub_height); ++r)
+      for (std::size_t col = 0; col < w; ++col)
+        if (excluded[r * std::size_t(step) * w + col]) sub[r * w + col] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
   const double copy_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_start).count();
-  AnalyticalResult part = segment_all_rows(c, sub, width, sub_height);
+  AnalyticalResult part = segment_all_rows(c, sub, {}, width, sub_height);
 
   const auto t_rows = Clock::now();
   AnalyticalResult res;
@@ -403,7 +412,7 @@ AnalyticalResult segment_every_nth_row(const AnalyticalConfig& c, std::span<cons
     for (int col = 0; col < width; ++col) {
       const std::size_t i = std::size_t(r) * w + std::size_t(col);
       const Eigen::Vector3f& p = points[i];
-      if (!p.allFinite()) continue;
+      if (!p.allFinite() || (!excluded.empty() && excluded[i])) continue;
       res.coarse_ground[i] = in_ground_slab(res, c.ransac.distance_threshold, p);  // no plane without the coarse step
       if (r % step == 0) {
         const std::size_t s = std::size_t(above) * w + std::size_t(col);
@@ -453,18 +462,14 @@ AnalyticalResult AnalyticalSegmenter::segment(std::span<const Eigen::Vector3f> p
   // (and the padded range image too); any other layout is unorganized.
   const bool organized = width > 0 && height > 1 && std::size_t(width) * height == points.size();
   const int w = organized ? int(width) : 0, h = organized ? int(height) : 0;
-  std::vector<Eigen::Vector3f> kept;
-  if (config_.mixed_pixel_filter && organized) {
-    // Mixed pixels become no-return points for every stage (so background), on the full image
-    // before row_step picks rows: a mixed pixel's neighbours are those of the full image.
-    const std::vector<std::uint8_t> mixed = find_mixed_pixels(points, w, h, config_.mixed_pixels);
-    kept.assign(points.begin(), points.end());
-    for (std::size_t i = 0; i < kept.size(); ++i)
-      if (mixed[i]) kept[i] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
-    points = kept;
-  }
-  if (config_.row_step > 1 && organized && h >= 2 * config_.row_step) return segment_every_nth_row(config_, points, w, h);
-  return segment_all_rows(config_, points, w, h);
+  // Mixed pixels become no-return points for every stage (so background), found on the full image
+  // before row_step picks rows: a mixed pixel's neighbours are those of the full image. They are
+  // taken out through the stages' validity mask (finite_mask), so the cloud is not copied.
+  std::vector<std::uint8_t> mixed;
+  if (config_.mixed_pixel_filter && organized) mixed = find_mixed_pixels(points, w, h, config_.mixed_pixels);
+  if (config_.row_step > 1 && organized && h >= 2 * config_.row_step)
+    return segment_every_nth_row(config_, points, mixed, w, h);
+  return segment_all_rows(config_, points, mixed, w, h);
 }
 
 }  // namespace trussseg

@@ -122,20 +122,24 @@ std::vector<int> count_neighbours(std::span<const Eigen::Vector3f> points, std::
 }
 
 void density_filter(std::span<const Eigen::Vector3f> points, std::vector<std::uint8_t>& keep,
-                    const DensityFilterConfig& config, const NeighbourLists* hint) {
+                    const DensityFilterConfig& config, const NeighbourLists* hint,
+                    std::span<const std::uint8_t> present) {
   check(config);
   if (keep.size() != points.size()) throw InputError("density filter: mask size differs from the cloud");
   if (hint && hint->count.size() != points.size()) throw InputError("density filter: hint lists do not match the cloud");
+  if (!present.empty() && present.size() != points.size())
+    throw InputError("density filter: presence mask size differs from the cloud");
+  auto exists = [&](std::size_t i) { return points[i].allFinite() && (present.empty() || present[i]); };
   for (std::size_t i = 0; i < points.size(); ++i)
-    if (!points[i].allFinite()) keep[i] = 0;
+    if (!exists(i)) keep[i] = 0;
   if (config.min_neighbours == 0) return;
   const float r2 = config.radius * config.radius;
-  // The points that count as neighbours: the kept ones, or every finite point (count_all). `keep`
-  // itself changes only after every count is taken.
+  // The points that count as neighbours: the kept ones, or every finite (present) point
+  // (count_all). `keep` itself changes only after every count is taken.
   std::vector<std::uint8_t> finite;
   if (config.count_all) {
     finite.resize(points.size());
-    for (std::size_t i = 0; i < points.size(); ++i) finite[i] = points[i].allFinite();
+    for (std::size_t i = 0; i < points.size(); ++i) finite[i] = exists(i);
   }
   const std::vector<std::uint8_t>& counted = config.count_all ? finite : keep;
   std::vector<int> need(points.size(), 0);

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <random>
 
 #include "trussseg/core/error.hpp"
@@ -132,6 +133,35 @@ TEST(DensityFilter, CountAllCountsPointsThatAreNotKept) {
   std::vector<std::uint8_t> hinted = keep;
   density_filter(pts, hinted, c, &lists);
   EXPECT_EQ(hinted, all);
+}
+
+TEST(DensityFilter, AbsentPointsAreNeitherKeptNorCounted) {
+  // The ring of 10 around index 0 with one ring point absent (present = 0): the centre has 9
+  // neighbours left and goes, kept or counted (count_all) alike; the absent point itself is
+  // cleared. The same as that point being a NaN ray.
+  std::vector<Eigen::Vector3f> pts;
+  add_ring(pts, {0, 0, 0}, 10);
+  std::vector<std::uint8_t> present(pts.size(), 1);
+  present[3] = 0;
+  for (const bool count_all : {false, true}) {
+    DensityFilterConfig c;
+    c.count_all = count_all;
+    std::vector<std::uint8_t> keep(pts.size(), 1), full = keep;
+    if (count_all) std::fill(keep.begin() + 1, keep.end(), 0), full = keep;
+    density_filter(pts, full, c);
+    EXPECT_EQ(full[0], 1) << "all 10 neighbours there";
+    density_filter(pts, keep, c, nullptr, present);
+    EXPECT_EQ(keep[0], 0) << count_all;
+    EXPECT_EQ(keep[3], 0);
+    std::vector<Eigen::Vector3f> nan = pts;
+    nan[3] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+    std::vector<std::uint8_t> as_nan(pts.size(), 1);
+    if (count_all) std::fill(as_nan.begin() + 1, as_nan.end(), 0);
+    density_filter(nan, as_nan, c);
+    EXPECT_EQ(keep, as_nan);
+  }
+  std::vector<std::uint8_t> keep(pts.size(), 1);
+  EXPECT_THROW(density_filter(pts, keep, {}, nullptr, std::vector<std::uint8_t>(3, 1)), InputError);
 }
 
 TEST(DensityFilter, FewUnsettledPointsAreCountedAsByBruteForce) {

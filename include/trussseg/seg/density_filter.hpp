@@ -41,9 +41,13 @@ struct NeighbourLists;
 /// `hint` (optional) are neighbour lists over a superset of the kept points, e.g. the normals' kNN:
 /// a point whose listed neighbours already include enough kept points within the radius is settled
 /// without the exact count, which only the remaining points pay for. The result is the same.
+/// `present` (optional, one per point): points with present[i] == 0 are treated as no-return rays,
+/// cleared and never counted (count_all), as if they were NaN; the analytical segmenter's
+/// mixed-pixel filter takes points out this way without copying the cloud.
 /// Throws InputError for a non-positive radius, negative counts or a size mismatch.
 void density_filter(std::span<const Eigen::Vector3f> points, std::vector<std::uint8_t>& keep,
-                    const DensityFilterConfig& config = {}, const NeighbourLists* hint = nullptr);
+                    const DensityFilterConfig& config = {}, const NeighbourLists* hint = nullptr,
+                    std::span<const std::uint8_t> present = {});
 
 /// Number of other selected points within radius of each selected point (of those with query[i]
 /// != 0 if query is given), counted up to `cap`; 0 elsewhere. Exposed for tests and diagnostics.
