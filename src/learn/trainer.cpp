@@ -163,15 +163,27 @@ double optimiser_step(SegmentationNet& model, torch::optim::Optimizer& optim, co
   return loss.item<double>();
 }
 
+/// The checks training (train_model) and its timed steps (time_train_steps, which pass `val` null
+/// and their step count) share, in the order the user meets them: the scans, then the options a
+/// training sample is drawn with. Options only training uses are checked there.
+void check_training_input(const std::vector<ScanData>& train, const std::vector<ScanData>* val, const TrainOptions& opt,
+                          const int* bench_steps = nullptr) {
+  if (train.empty()) throw InputError("train: no training scan");
+  if (val && val->empty()) throw InputError("train: no validation scan (use more scans or a larger --val-split)");
+  for (const auto* set : {&train, val})
+    if (set)
+      for (const auto& s : *set)
+        if (s.truth.empty()) throw InputError(s.name + ": no labels");
+  if (bench_steps && *bench_steps < 1) throw InputError("--bench-steps: must be at least 1");
+  if (opt.points < 1) throw InputError("--points: must be at least 1");
+  if (!(opt.model.block >= 0) || !std::isfinite(opt.model.block)) throw InputError("--block: must be >= 0 (0 = whole scans)");
+  if (opt.batch < 1) throw InputError("--batch: must be at least 1");
+}
+
 }  // namespace
 
 std::vector<double> time_train_steps(const std::vector<ScanData>& train, const TrainOptions& opt, int steps) {
-  if (train.empty()) throw InputError("train: no training scan");
-  for (const auto& s : train)
-    if (s.truth.empty()) throw InputError(s.name + ": no labels");
-  if (steps < 1) throw InputError("--bench-steps: must be at least 1");
-  if (opt.points < 1) throw InputError("--points: must be at least 1");
-  if (opt.batch < 1) throw InputError("--batch: must be at least 1");
+  check_training_input(train, nullptr, opt, &steps);
   const torch::Device device = parse_device(opt.device);
   torch::manual_seed(opt.seed);
   auto net = make_model(opt.model);
@@ -227,14 +239,7 @@ std::vector<std::uint8_t> threshold_scores(const std::vector<float>& s, double t
 TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<ScanData>& val,
                          const TrainOptions& opt, const fs::path& out_dir, const TrainCallbacks& cb) {
   const auto t_start = std::chrono::steady_clock::now();
-  if (train.empty()) throw InputError("train: no training scan");
-  if (val.empty()) throw InputError("train: no validation scan (use more scans or a larger --val-split)");
-  for (const auto* set : {&train, &val})
-    for (const auto& s : *set)
-      if (s.truth.empty()) throw InputError(s.name + ": no labels");
-  if (opt.points < 1) throw InputError("--points: must be at least 1");
-  if (!(opt.model.block >= 0) || !std::isfinite(opt.model.block)) throw InputError("--block: must be >= 0 (0 = whole scans)");
-  if (opt.batch < 1) throw InputError("--batch: must be at least 1");
+  check_training_input(train, &val, opt);
   if (opt.votes < 1) throw InputError("--votes: must be at least 1");
   if (opt.samples_per_scan < 1) throw InputError("--samples-per-scan: must be at least 1");
   if (opt.epochs < 1) throw InputError("--epochs: must be at least 1");

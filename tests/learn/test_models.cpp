@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <functional>
 #include <random>
 #include <set>
 
@@ -448,6 +449,38 @@ TEST(Training, SamplesPerScanDrawEveryScanThatManyTimesAnEpoch) {
   o.samples_per_scan = 0;
   EXPECT_THROW(train_model(train, val, o, dir, cb), InputError);
   fs::remove_all(dir);
+}
+
+TEST(Training, TimedStepsRefuseWhatTrainingRefusesWithTheSameMessages) {
+  // Each input is refused before anything is built or written, word for word as the CLI reports
+  // it (tests/cli/train.sh), by train_model and by time_train_steps alike.
+  const fs::path dir = fs::path(TRUSSSEG_BINARY_DIR) / "learn_test_train_refusals";
+  auto message = [](const std::function<void()>& f) {
+    try { f(); } catch (const InputError& e) { return std::string(e.what()); }
+    return std::string("accepted");
+  };
+  ScanData unlabelled = bar_scan(42);
+  unlabelled.truth.clear();
+  const std::vector<std::pair<std::function<void(std::vector<ScanData>&, TrainOptions&)>, std::string>> cases{
+      {[](auto& t, auto&) { t.clear(); }, "train: no training scan"},
+      {[&](auto& t, auto&) { t.push_back(unlabelled); }, "scan42: no labels"},
+      {[](auto&, auto& o) { o.points = 0; }, "--points: must be at least 1"},
+      {[](auto&, auto& o) { o.model.block = -1; }, "--block: must be >= 0 (0 = whole scans)"},
+      {[](auto&, auto& o) { o.batch = 0; }, "--batch: must be at least 1"},
+  };
+  const std::vector<ScanData> val{bar_scan(41)};
+  for (const auto& [spoil, expected] : cases) {
+    std::vector<ScanData> train{bar_scan(40)};
+    TrainOptions o = tiny_training(64, 1);
+    spoil(train, o);
+    EXPECT_EQ(message([&] { train_model(train, val, o, dir); }), expected);
+    EXPECT_EQ(message([&] { time_train_steps(train, o, 1); }), expected);
+  }
+  const std::vector<ScanData> train{bar_scan(40)};
+  EXPECT_EQ(message([&] { train_model(train, {}, tiny_training(64, 1), dir); }),
+            "train: no validation scan (use more scans or a larger --val-split)");
+  EXPECT_EQ(message([&] { time_train_steps(train, tiny_training(64, 1), 0); }), "--bench-steps: must be at least 1");
+  EXPECT_FALSE(fs::exists(dir));
 }
 
 TEST(Training, VotedThresholdsAreChosenOnVotedScoresAndBecomeTheModelsDefault) {
