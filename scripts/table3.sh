@@ -23,26 +23,16 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/lib/splits.sh
+. scripts/lib/table.sh
 
-[ $# -eq 0 ] || { echo "table3: takes no arguments (the split fixes the scans; see the header of $0)" >&2; exit 2; }
-split="${SPLIT:-test}"
-split_check "$split" || exit 2
-T="${TRUSSSEG:-build/trussseg}"
-data="${DATA:-data/splits}"
-out="${OUT:-out/table3}"
+table_setup table3 "the split fixes the scans; see the header of $0" "$@"
 jobs="${JOBS:-1}"
 limit="${LIMIT:-0}"
 modes="${MODES:-ratio magnitude hybrid wofine wocoarse_ratio wocoarse_magnitude wocoarse_hybrid improved improved-every-row}"
 unseen_modes="${UNSEEN_MODES:-hybrid improved improved-every-row}"
-[ -x "$T" ] || { echo "table3: $T: no trussseg binary (build it: bash scripts/build.sh)" >&2; exit 2; }
 mkdir -p "$out/json"
-
-echo "table3: $(split_describe "$split"), sensor ${SENSOR:-the default of simulate}" >&2
-load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
-for scene in $SPLIT_PAPER_SCENES $SPLIT_UNSEEN_SCENES; do
-  echo "table3: simulating $scene ($(split_scans_per_world "$scene") scans per world)" >&2
-  split_simulate "$T" "$data" "$split" "$scene"
-done
+# shellcheck disable=SC2086  # the lists are words
+table_simulate $SPLIT_PAPER_SCENES $SPLIT_UNSEEN_SCENES
 
 mode_args() {
   case "$1" in

@@ -23,18 +23,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/lib/splits.sh
+. scripts/lib/table.sh
 
-[ $# -eq 0 ] || { echo "table4: takes no arguments (see the header of $0)" >&2; exit 2; }
-split="${SPLIT:-test}"
-split_check "$split" || exit 2
-T="${TRUSSSEG:-build/trussseg}"
-data="${DATA:-data/splits}"
-out="${OUT:-out/table4}"
+table_setup table4 "see the header of $0" "$@"
 limit="${LIMIT:-2}"
 steps="${STEPS:-3}"
 train_scans="${TRAIN_SCANS:-8}"
 only="${ROWS:-.}"
-[ -x "$T" ] || { echo "table4: $T: no trussseg binary (build it: bash scripts/build.sh)" >&2; exit 2; }
 mkdir -p "$out/json" "$out/untrained"
 
 # One row per method: name | evaluate options | train options (empty: not trained) | the paper's
@@ -53,9 +48,8 @@ PTV3 (untrained)     | --method learned --model untrained:ptv3:VNC       | --mod
 ROWS
 )"
 
-echo "table4: $(split_describe "$split"), sensor ${SENSOR:-the default of simulate}" >&2
-load_before="$(cut -d' ' -f1-3 /proc/loadavg)"
-for scene in $SPLIT_PAPER_SCENES; do split_simulate "$T" "$data" "$split" "$scene"; done
+# shellcheck disable=SC2086  # the lists are words
+table_simulate $SPLIT_PAPER_SCENES
 # shellcheck disable=SC2046
 dirs=($(for scene in $SPLIT_PAPER_SCENES; do split_dirs "$data" "$split" "$scene"; done))
 first_world="${dirs[0]}"
