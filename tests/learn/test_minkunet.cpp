@@ -13,9 +13,11 @@
 #include "trussseg/learn/minkunet.hpp"
 #include "trussseg/learn/model_dir.hpp"
 #include "trussseg/learn/voxelize.hpp"
+#include "voxel_net_fixtures.hpp"
 
 using namespace trussseg;
 using namespace trussseg::learn;
+using namespace trussseg::learn::fixtures;
 namespace fs = std::filesystem;
 
 namespace {
@@ -50,51 +52,9 @@ std::int64_t reference_parameters(std::int64_t in) {
   return p + 96 * 1 + 1;  // final
 }
 
-std::int64_t parameters(torch::nn::Module& m) {
-  std::int64_t n = 0;
-  for (const auto& p : m.parameters()) n += p.numel();
-  return n;
-}
-
-/// Ground (label 0) under two bars (label 1), with NaN rays: voxels of 0.1 m touch each other.
-ScanData two_bars(unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(-1.5f, 1.5f), h(0.1f, 1.5f), a(0.f, 6.2831853f);
-  std::vector<Eigen::Vector3f> p;
-  std::vector<float> label;
-  for (int i = 0; i < 400; ++i) p.emplace_back(u(rng), u(rng), -1.f), label.push_back(0);
-  for (const Eigen::Vector2f c : {Eigen::Vector2f(-0.5f, 0.3f), Eigen::Vector2f(0.6f, -0.4f)})
-    for (int i = 0; i < 150; ++i) {
-      const float t = a(rng);
-      p.emplace_back(c.x() + 0.08f * std::cos(t), c.y() + 0.08f * std::sin(t), -1.f + h(rng));
-      label.push_back(1);
-    }
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  for (int i = 0; i < 3; ++i) p.emplace_back(nan, nan, nan), label.push_back(0);
-  PointCloud cloud = make_xyz_cloud(p);
-  cloud.set_scalar({"label", ScalarKind::Uint, 4, 1}, label);
-  return prepare_scan(cloud, NormalsConfig{}, "label", "bars" + std::to_string(seed));
-}
-
-/// A narrow, shallow MinkUNet of the same shape for the quick tests.
-ModelSpec small_minkunet(const std::string& features) {
-  ModelSpec s = default_minkunet_spec(parse_feature_set(features));
-  MinkUNetSpec& a = std::get<MinkUNetSpec>(s.arch);
-  a.voxel = 0.1f;
-  a.stem = 8;
-  a.encoder_planes = {8, 16, 16, 16};
-  a.encoder_blocks = {1, 1, 1, 1};
-  a.decoder_planes = {16, 16, 8, 8};
-  a.decoder_blocks = {1, 1, 1, 1};
-  return s;
-}
-
 torch::Tensor scan_logits(SegmentationNet& net, const ModelSpec& spec, const ScanData& scan, bool train) {
   train ? net.train() : net.eval();
-  std::mt19937_64 rng(0);
-  BatchBuilder b(spec.features, net.centred_input());
-  b.add(scan, scan.valid, {}, {}, rng);
-  return net.forward(b.batch());
+  return net.forward(whole_scan(spec, scan));
 }
 
 }  // namespace
@@ -104,7 +64,7 @@ TEST(MinkUNet, ParameterCountIsTheReferenceArchitectures) {
   for (const char* f : {"C", "VNC"}) {
     const ModelSpec spec = default_minkunet_spec(parse_feature_set(f));
     auto net = make_model(spec);
-    EXPECT_EQ(parameters(*net), reference_parameters(channel_count(spec.features))) << f;
+    EXPECT_EQ(parameter_count(*net), reference_parameters(channel_count(spec.features))) << f;
   }
 }
 
@@ -153,25 +113,10 @@ TEST(MinkUNet, TinyNetworkOverfitsOneScan) {
   torch::manual_seed(0);
   auto net = make_model(spec);
   torch::optim::Adam optim(net->parameters(), torch::optim::AdamOptions(1e-2));
-  std::mt19937_64 rng(0);
-  BatchBuilder b(spec.features, false);
-  b.add(s, s.valid, {}, {}, rng);
-  const PointBatch batch = b.batch();
-  const torch::Tensor truth = b.truth();
-  double first = 0, last = 0;
-  for (int step = 0; step < 30; ++step) {
-    net->train();
-    const torch::Tensor loss = torch::binary_cross_entropy_with_logits(net->forward(batch), truth);
-    if (step == 0) first = loss.item<double>();
-    optim.zero_grad();
-    loss.backward();
-    optim.step();
-  }
-  net->eval();
-  {
-    torch::NoGradGuard no_grad;
-    last = torch::binary_cross_entropy_with_logits(net->forward(batch), truth).item<double>();
-  }
+  torch::Tensor truth;
+  const PointBatch batch = whole_scan(spec, s, &truth);
+  auto bce = [](const torch::Tensor& logit, const torch::Tensor& t) { return torch::binary_cross_entropy_with_logits(logit, t); };
+  const auto [first, last] = fit_one_batch(*net, optim, batch, truth, 30, bce);
   EXPECT_LT(last, first / 10) << "loss " << first << " -> " << last;
 }
 
@@ -190,27 +135,12 @@ TEST(MinkUNet, ModelJsonRoundTripAndWeights) {
   auto a = make_model(spec);
   const ScanData s = two_bars(4);
   scan_logits(*a, spec, s, true);  // running statistics move off their initial values
-  save_weights(*a, dir / "w.pt");
-  torch::manual_seed(99);
-  auto b = make_model(back);
-  load_weights(*b, dir / "w.pt", torch::kCPU);
-  a->eval(), b->eval();
-  EXPECT_EQ(predict_scan(*a, spec, s, 1 << 20, torch::kCPU), predict_scan(*b, back, s, 1 << 20, torch::kCPU));
+  expect_weights_round_trip(*a, spec, back, s, dir / "w.pt");
   // Other widths do not load; malformed descriptions are refused naming the source.
   ModelSpec other = spec;
   std::get<MinkUNetSpec>(other.arch).decoder_planes.back() = 12;
   auto c = make_model(other);
   EXPECT_THROW(load_weights(*c, dir / "w.pt", torch::kCPU), InputError);
-  for (const auto& [key, value] : std::vector<std::pair<std::string, nlohmann::json>>{
-           {"voxel_m", 0}, {"encoder_blocks", {1, 1}}, {"stem", -3}, {"decoder_planes", "wide"}}) {
-    nlohmann::json bad = j;
-    bad[key] = value;
-    try {
-      model_spec_from_json(bad, "model.json");
-      ADD_FAILURE() << key << " accepted";
-    } catch (const InputError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind("model.json: ", 0), 0u) << e.what();
-    }
-  }
+  expect_json_refusals(j, {{"voxel_m", 0}, {"encoder_blocks", {1, 1}}, {"stem", -3}, {"decoder_planes", "wide"}});
   fs::remove_all(dir);
 }

@@ -18,9 +18,11 @@
 #include "trussseg/learn/schedule.hpp"
 #include "trussseg/learn/trainer.hpp"
 #include "trussseg/learn/voxelize.hpp"
+#include "voxel_net_fixtures.hpp"
 
 using namespace trussseg;
 using namespace trussseg::learn;
+using namespace trussseg::learn::fixtures;
 namespace fs = std::filesystem;
 
 namespace {
@@ -47,58 +49,6 @@ std::int64_t reference_parameters(const PTv3Spec& a, std::int64_t in) {
   return p + lin(a.dec_channels[0], 2);
 }
 
-std::int64_t parameters(torch::nn::Module& m) {
-  std::int64_t n = 0;
-  for (const auto& p : m.parameters()) n += p.numel();
-  return n;
-}
-
-/// A floor (label 0) and a vertical square tube (label 1) 0.3 m wide, with NaN rays.
-ScanData floor_and_tube(unsigned seed, int floor_points = 500) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<float> u(-2.f, 2.f), h(0.f, 2.f), side(-0.15f, 0.15f);
-  std::vector<Eigen::Vector3f> p;
-  std::vector<float> label;
-  for (int i = 0; i < floor_points; ++i) p.emplace_back(u(rng), u(rng), -1.2f), label.push_back(0);
-  for (int i = 0; i < 300; ++i) {
-    const float s = side(rng);
-    const int face = i % 4;
-    const float x = face < 2 ? (face == 0 ? -0.15f : 0.15f) : s, y = face < 2 ? s : (face == 2 ? -0.15f : 0.15f);
-    p.emplace_back(0.4f + x, -0.3f + y, -1.0f + h(rng));
-    label.push_back(1);
-  }
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  p.emplace_back(nan, nan, nan), label.push_back(0);
-  PointCloud cloud = make_xyz_cloud(p);
-  cloud.set_scalar({"label", ScalarKind::Uint, 4, 1}, label);
-  return prepare_scan(cloud, NormalsConfig{}, "label", "tube" + std::to_string(seed));
-}
-
-/// Two stages, one block each: the smallest network of PTv3's layout.
-ModelSpec tiny_ptv3(const std::string& features, double drop_path = 0) {
-  ModelSpec s = default_ptv3_spec(parse_feature_set(features));
-  PTv3Spec& a = std::get<PTv3Spec>(s.arch);
-  a.grid = 0.1f;
-  a.enc_depths = {1, 1};
-  a.enc_channels = {16, 32};
-  a.enc_heads = {2, 2};
-  a.enc_patch = {48, 48};
-  a.dec_depths = {1};
-  a.dec_channels = {16};
-  a.dec_heads = {2};
-  a.dec_patch = {48};
-  a.drop_path = drop_path;
-  return s;
-}
-
-PointBatch whole_scan(const ModelSpec& spec, const ScanData& s, torch::Tensor* truth = nullptr) {
-  std::mt19937_64 rng(0);
-  BatchBuilder b(spec.features, false);
-  b.add(s, s.valid, {}, {}, rng);
-  if (truth) *truth = b.truth();
-  return b.batch();
-}
-
 torch::Tensor ptv3_loss(const torch::Tensor& logit, const torch::Tensor& truth) {
   const torch::Tensor p1 = torch::sigmoid(logit);
   return torch::binary_cross_entropy_with_logits(logit, truth) +
@@ -119,7 +69,7 @@ TEST(Ptv3, PaperConfigurationHasTheReferenceParametersAndTrainsOneStep) {
   EXPECT_DOUBLE_EQ(a.drop_path, 0.3);
   torch::manual_seed(0);
   auto net = make_model(spec);
-  EXPECT_EQ(parameters(*net), reference_parameters(a, 1));
+  EXPECT_EQ(parameter_count(*net), reference_parameters(a, 1));
   // A scan of ~450 cells: fewer than a patch at every stage, and 5 stages deep.
   const ScanData s = floor_and_tube(1, 300);
   torch::Tensor truth;
@@ -172,18 +122,7 @@ TEST(Ptv3, TinyNetworkOverfitsOneScan) {
   torch::optim::AdamW optim(net->parameters(), torch::optim::AdamWOptions(5e-3).weight_decay(0.005));
   torch::Tensor truth;
   const PointBatch batch = whole_scan(spec, s, &truth);
-  double first = 0;
-  for (int step = 0; step < 40; ++step) {
-    net->train();
-    const torch::Tensor loss = ptv3_loss(net->forward(batch), truth);
-    if (step == 0) first = loss.item<double>();
-    optim.zero_grad();
-    loss.backward();
-    optim.step();
-  }
-  net->eval();
-  torch::NoGradGuard no_grad;
-  const double last = ptv3_loss(net->forward(batch), truth).item<double>();
+  const auto [first, last] = fit_one_batch(*net, optim, batch, truth, 40, ptv3_loss);
   EXPECT_LT(last, first / 5) << "loss " << first << " -> " << last;
 }
 
@@ -219,25 +158,10 @@ TEST(Ptv3, ModelJsonRoundTripAndWeights) {
   const ScanData s = floor_and_tube(5);
   a->train();
   a->forward(whole_scan(spec, s));  // running statistics move off their initial values
-  save_weights(*a, dir / "w.pt");
-  torch::manual_seed(99);
-  auto b = make_model(back);
-  load_weights(*b, dir / "w.pt", torch::kCPU);
-  a->eval(), b->eval();
-  EXPECT_EQ(predict_scan(*a, spec, s, 1 << 20, torch::kCPU), predict_scan(*b, back, s, 1 << 20, torch::kCPU));
+  expect_weights_round_trip(*a, spec, back, s, dir / "w.pt");
   fs::remove_all(dir);
-  for (const auto& [key, value] : std::vector<std::pair<std::string, nlohmann::json>>{
-           {"grid_m", 0}, {"enc_depths", {1}}, {"enc_heads", {3, 2}}, {"orders", {"peano"}}, {"attention", "flash"},
-           {"drop_path", 1.5}, {"dec_patch", "wide"}}) {
-    nlohmann::json bad = j;
-    bad[key] = value;
-    try {
-      model_spec_from_json(bad, "model.json");
-      ADD_FAILURE() << key << " accepted";
-    } catch (const InputError& e) {
-      EXPECT_EQ(std::string(e.what()).rfind("model.json: ", 0), 0u) << e.what();
-    }
-  }
+  expect_json_refusals(j, {{"grid_m", 0}, {"enc_depths", {1}}, {"enc_heads", {3, 2}}, {"orders", {"peano"}},
+                           {"attention", "flash"}, {"drop_path", 1.5}, {"dec_patch", "wide"}});
 }
 
 TEST(Ptv3, OneCycleFollowsPyTorchsFormula) {
