@@ -7,8 +7,10 @@
 // `--scene` (default ortho-test, 20 scans) are simulated into a temporary directory first.
 // Scans are streamed one at a time so the peak RSS is that of segmenting one scan, not of holding
 // the dataset. Run under `taskset -c 0` for single-core numbers (also pass --threads 1).
+// --repeat R segments each scan R times (default 1, see below); the latencies printed are the median
+// and p95 over every pass of every scan.
 // --dump OUT writes each scan's predictions (one byte per point) to OUT/<mode>/<scan>.pred, so that
-// two builds can be compared decision for decision (cmp -r).
+// two builds can be compared decision for decision (diff -r).
 // Freed memory is kept in the process between scans (retain_freed_memory(), as the CLI does);
 // --default-malloc measures glibc's default policy instead, which returns it to the kernel and
 // pays page faults on every scan.
@@ -61,7 +63,11 @@ int main(int argc, char** argv) try {
   std::string dir, scene = "ortho-test", dump;
   // Runs in the order given: a mode name's preset, or a YAML config file (labelled by its stem).
   std::vector<std::pair<std::string, AnalyticalConfig>> runs;
-  int repeat = 3, threads = 0;
+  // One pass per scan by default: a scanner's stream segments each scan once, with the scan new to
+  // the caches, and that is what `trussseg evaluate` times and the README's numbers are. Repeats
+  // segment the same scan again from warm caches and pull the median below that steady state;
+  // --repeat R > 1 measures the segmenter's own cost with the input already in cache.
+  int repeat = 1, threads = 0;
   bool retain = true;  // keep freed memory in the process, as the CLI does (core/allocator.hpp)
   std::size_t limit = 0, count = 20;
   for (int i = 1; i < argc; ++i) {
