@@ -21,8 +21,11 @@ Regions grow_regions(const Normals& normals, const NeighbourLists& neighbours, c
     throw InputError("region growing: normals and neighbour lists differ in size");
 
   // Seeds by increasing curvature, ties by index. Curvature is a non-negative float, whose bit
-  // pattern orders like its value, so a stable two-pass LSD radix sort on the 32 bits does it in
-  // O(n); the comparison sort it replaces was a fifth of the improved mode's region growing.
+  // pattern orders like its value, so a stable LSD radix sort on the 32 bits does it in O(n); the
+  // comparison sort it replaces was a fifth of the improved mode's region growing. Three passes of
+  // 11 bits, not two of 16: each pass clears and sums 2^11 counters instead of 2^16 (those were a
+  // tenth of this function's instructions on a 32 768-point scan), and any digit width of a
+  // stable LSD sort gives the same order.
   std::vector<std::int32_t> order;
   order.reserve(n);
   std::vector<std::uint32_t> key;
@@ -38,12 +41,15 @@ Regions grow_regions(const Normals& normals, const NeighbourLists& neighbours, c
   {
     std::vector<std::int32_t> tmp_order(order.size());
     std::vector<std::uint32_t> tmp_key(key.size());
-    for (int shift = 0; shift < 32; shift += 16) {
-      std::vector<std::uint32_t> count(65537, 0);
-      for (std::uint32_t k : key) ++count[((k >> shift) & 0xffffu) + 1];
+    constexpr int kBits = 11;
+    constexpr std::uint32_t kMask = (1u << kBits) - 1;
+    std::vector<std::uint32_t> count(kMask + 2);
+    for (int shift = 0; shift < 32; shift += kBits) {
+      std::fill(count.begin(), count.end(), 0u);
+      for (std::uint32_t k : key) ++count[((k >> shift) & kMask) + 1];
       for (std::size_t b = 1; b < count.size(); ++b) count[b] += count[b - 1];
       for (std::size_t t = 0; t < key.size(); ++t) {
-        const std::uint32_t slot = count[(key[t] >> shift) & 0xffffu]++;
+        const std::uint32_t slot = count[(key[t] >> shift) & kMask]++;
         tmp_order[slot] = order[t];
         tmp_key[slot] = key[t];
       }
