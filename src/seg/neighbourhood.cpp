@@ -278,20 +278,26 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
           idx[n++] = I[c + offs[s]];
         }
         if (s < ns && k > 1) {  // k = 1 keeps the point alone: nothing to replace
-          auto worst_slot = [&] {
-            int w = 1;
-            for (int j = 2; j < k; ++j) w = key[std::size_t(j)] > key[std::size_t(w)] ? j : w;
-            return w;
+          // Every kept point comes earlier in spiral order than the candidates still to come, so a
+          // candidate's key is below the worst's exactly when its distance is: one float test,
+          // which also fails for NaN and for distances beyond the radius (the worst is within it).
+          int worst = 1;
+          float worst_d = 0;
+          auto find_worst = [&] {
+            worst = 1;
+            std::uint64_t wk = key[1];
+            for (int j = 2; j < k; ++j)
+              if (key[std::size_t(j)] > wk) wk = key[std::size_t(j)], worst = j;
+            const auto bits = std::uint32_t(wk >> 32);
+            std::memcpy(&worst_d, &bits, sizeof worst_d);
           };
-          int worst = worst_slot();
+          find_worst();
           for (; s < ns; ++s) {
             const float d = D[s * kBlock];
-            if (!(d <= max_d2)) continue;
-            const std::uint64_t ks = key_of(d, s);
-            if (ks >= key[std::size_t(worst)]) continue;
-            key[std::size_t(worst)] = ks;
+            if (!(d < worst_d)) continue;
+            key[std::size_t(worst)] = key_of(d, s);
             idx[worst] = I[c + offs[s]];
-            worst = worst_slot();
+            find_worst();
           }
         }
         out.count[i] = std::uint16_t(n);
