@@ -232,7 +232,11 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
   constexpr int kBlock = 64;
   tbb::parallel_for(tbb::blocked_range<int>(0, height, 4), [&](const tbb::blocked_range<int>& rows) {
     std::vector<float> block_d(ns * kBlock);
-    std::vector<std::uint64_t> key(std::size_t(k) + 1);  // (distance bits, spiral rank) of each kept point
+    // (distance bits, spiral rank) of each kept point, in slots 1 .. k - 1. Slots k .. kUnrolled - 1
+    // stay 0, below every kept key, so for k <= kUnrolled the scan for the worst runs a fixed
+    // trip count, which the compiler unrolls (the loop's own counting was half its instructions).
+    constexpr int kUnrolled = 8;
+    std::vector<std::uint64_t> key(std::size_t(std::max(k, kUnrolled)) + 1, 0);
     for (int r = rows.begin(); r < rows.end(); ++r) {
       const float* X = xs.data() + std::size_t(r + w) * pw + w;
       const float* Y = ys.data() + std::size_t(r + w) * pw + w;
@@ -240,6 +244,8 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
       const std::int32_t* I = ids.data() + std::size_t(r + w) * pw + w;
       for (int c0 = 0; c0 < width; c0 += kBlock) {
         const int nb = std::min(kBlock, width - c0);
+        // A block without a selected point has no list to fill: its distances are never read.
+        if (std::all_of(X + c0, X + c0 + nb, [](float x) { return std::isnan(x); })) continue;
         for (std::size_t s = 0; s < ns; ++s) {
           const float* Xo = X + offs[s] + c0;
           const float* Yo = Y + offs[s] + c0;
@@ -286,8 +292,13 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
           auto find_worst = [&] {
             worst = 1;
             std::uint64_t wk = key[1];
-            for (int j = 2; j < k; ++j)
+            auto visit = [&](int j) {
               if (key[std::size_t(j)] > wk) wk = key[std::size_t(j)], worst = j;
+            };
+            if (k <= kUnrolled)
+              for (int j = 2; j < kUnrolled; ++j) visit(j);
+            else
+              for (int j = 2; j < k; ++j) visit(j);
             const auto bits = std::uint32_t(wk >> 32);
             std::memcpy(&worst_d, &bits, sizeof worst_d);
           };
