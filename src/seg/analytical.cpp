@@ -113,8 +113,9 @@ void reject_clutter_components(AnalyticalResult& res, const NeighbourLists& list
     if (!res.pred[i]) continue;
     const std::int32_t gi = bar_region(i);
     // Neighbours mostly share i's component already: find i's root once per point, not per edge.
+    // (i's own entry would join i with itself.)
     std::int32_t ri = sets.find(std::int32_t(i));
-    for (std::int32_t j : lists.of(i)) {
+    for (std::int32_t j : lists.others(i)) {
       if (!res.pred[std::size_t(j)] || (gi >= 0 && res.region[std::size_t(j)] == gi)) continue;
       const std::int32_t rj = sets.find(j);
       if (rj == ri) continue;
@@ -290,7 +291,7 @@ void propagate_votes(const AnalyticalConfig& c, std::span<const Eigen::Vector3f>
     for (const std::int32_t pi : pending) {
       const auto i = std::size_t(pi);
       int yes = 0, no = 0;
-      for (std::int32_t j : f.lists.of(i)) {
+      for (std::int32_t j : f.lists.others(i)) {  // i itself is undecided: no vote
         if (vote[std::size_t(j)] == 1) ++yes;
         else if (vote[std::size_t(j)] == 0) ++no;
       }

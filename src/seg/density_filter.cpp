@@ -154,7 +154,7 @@ void density_filter(std::span<const Eigen::Vector3f> points, std::vector<std::ui
       // Any listed neighbour within the radius is a true neighbour: enough of them settles it,
       // so the search stops there (the improved preset needs one).
       int found = 0;
-      for (std::int32_t j : hint->of(i)) {
+      for (std::int32_t j : hint->others(i)) {
         found += std::size_t(j) != i && counted[std::size_t(j)] && (points[std::size_t(j)] - points[i]).squaredNorm() <= r2;
         if (found >= need[i]) break;
       }

@@ -93,8 +93,9 @@ Normals normals_from_neighbourhoods(std::span<const Eigen::Vector3f> points, con
       // (raw coordinates tens of metres away would); the solver falls back to double precision
       // only where eigenvalues nearly coincide (see symmetric_eigen3.hpp).
       const Eigen::Vector3f origin = points[i];
+      // The point's own entry adds exact zeros (p - p = +0) to sums that start at +0: skipped.
       float sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
-      for (std::int32_t j : nb) {
+      for (std::int32_t j : lists.others(i)) {
         const Eigen::Vector3f d = points[std::size_t(j)] - origin;
         sx += d.x(), sy += d.y(), sz += d.z();
         sxx += d.x() * d.x(), sxy += d.x() * d.y(), sxz += d.x() * d.z();

@@ -80,7 +80,8 @@ Regions grow_regions(const Normals& normals, const NeighbourLists& neighbours, c
       const std::int32_t cur = members[q];
       if (q > 0 && !(normals.curvature[std::size_t(cur)] < config.curvature_threshold)) continue;
       const Eigen::Vector3f& nc = normals.normal[std::size_t(config.compare_with_seed ? seed : cur)];
-      for (std::int32_t nb : neighbours.of(std::size_t(cur))) {
+      // cur itself is in the region already: its own entry would be skipped below.
+      for (std::int32_t nb : neighbours.others(std::size_t(cur))) {
         if (nb < 0 || segment[std::size_t(nb)] >= 0) continue;
         const Eigen::Vector3f& nn = normals.normal[std::size_t(nb)];
         if (std::abs(nc.dot(nn)) < cos_thr) continue;

@@ -103,3 +103,25 @@ TEST(RangeImageNeighbourhood, NegativeCandidateCountIsAnInputError) {
   const tt::Scan scan = ground_bars_sphere(64, 16, 45.0f);
   EXPECT_THROW(knn_range_image(scan.points, {}, 64, 16, 10, RangeImageWindow{2, 0.5f, true, -1}), InputError);
 }
+
+// others(i) drops the leading entry only where it is i itself (a list built by hand may not
+// start with its point), and every list of the range-image search starts with its point.
+TEST(RangeImageNeighbourhood, OthersDropsOnlyTheLeadingSelfEntry) {
+  NeighbourLists lists;
+  lists.k = 3;
+  lists.index = {0, 4, 5, /**/ 7, 1, 2, /**/ 2, -1, -1};
+  lists.count = {3, 3, 1};
+  EXPECT_EQ(std::vector<std::int32_t>(lists.others(0).begin(), lists.others(0).end()), (std::vector<std::int32_t>{4, 5}));
+  EXPECT_EQ(std::vector<std::int32_t>(lists.others(1).begin(), lists.others(1).end()), (std::vector<std::int32_t>{7, 1, 2}));
+  EXPECT_TRUE(lists.others(2).empty());
+  const tt::Scan scan = ground_bars_sphere(256, 32, 30.0f);
+  const NeighbourLists knn = knn_range_image(scan.points, {}, 256, 32, 8);
+  std::size_t with_points = 0;
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    if (knn.count[i] == 0) continue;
+    ++with_points;
+    ASSERT_EQ(knn.of(i)[0], std::int32_t(i));
+    ASSERT_EQ(knn.others(i).size() + 1, knn.of(i).size());
+  }
+  EXPECT_GT(with_points, scan.points.size() / 4);
+}

@@ -26,6 +26,12 @@ struct NeighbourLists {
   std::span<const std::int32_t> of(std::size_t i) const {
     return {index.data() + i * std::size_t(k), count[i]};
   }
+  /// of(i) without its leading entry when that is i itself: for the loops that a point's own
+  /// entry cannot change (it is a k-th of their work). Tested, so lists built by hand stay valid.
+  std::span<const std::int32_t> others(std::size_t i) const {
+    const std::span<const std::int32_t> all = of(i);
+    return !all.empty() && all[0] == std::int32_t(i) ? all.subspan(1) : all;
+  }
 };
 
 /// Range-image window search parameters.
