@@ -22,12 +22,17 @@ inline std::uint64_t cell_key(std::int64_t ix, std::int64_t iy, std::int64_t iz)
 /// undefined behaviour (a corrupt scan with 1e20 m coordinates, or a leaf of 1e-30 m), and a
 /// clamped index still keeps cell_key() and the neighbour offsets (+-1) within int64 and int.
 /// Within range the value is exactly the unclamped floor, so real scans are unaffected.
+/// The floor is taken through the truncating conversion, not std::floor (which SSE2 code expands
+/// into a longer sequence, three per point): within +-2^30 truncation is defined, a float of
+/// magnitude 2^23 or more is an integer (so t == v), and below that t is exact as a float, so
+/// float(t) > v exactly when v is negative and not an integer. The clamping tests on v equal
+/// those on floor(v): +-2^30 are integers.
 inline int cell_index(float v) {
   constexpr float lim = 1073741824.0f;  // 2^30
-  const float f = std::floor(v);
-  if (!(f > -lim)) return f != f ? 0 : -(1 << 30);  // NaN: any cell; callers pass finite points
-  if (!(f < lim)) return 1 << 30;
-  return int(f);
+  if (!(v > -lim)) return v != v ? 0 : -(1 << 30);  // NaN: any cell; callers pass finite points
+  if (!(v < lim)) return 1 << 30;
+  const int t = int(v);
+  return t - int(float(t) > v);
 }
 
 inline Eigen::Vector3i cell_of(const Eigen::Vector3f& p, float inv_leaf) {

@@ -1,9 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 
 #include "trussseg/core/error.hpp"
 #include "trussseg/seg/voxel_grid.hpp"
+#include "../../src/seg/spatial_hash.hpp"
 
 using namespace trussseg;
 
@@ -35,4 +40,27 @@ TEST(VoxelGrid, BadLeafThrows) {
   std::vector<Eigen::Vector3f> pts{{0, 0, 0}};
   EXPECT_THROW(voxel_grid_centroids(pts, 0.0f), InputError);
   EXPECT_THROW(voxel_grid_centroids(pts, -0.1f), InputError);
+}
+
+// The cell index through truncation equals std::floor (clamped to +-2^30, NaN to 0) on every
+// float of interest: every 97th bit pattern of the whole float range (both signs, integers and
+// fractions, huge and tiny values), the neighbourhoods of integers and of the clamp limits.
+TEST(VoxelGrid, CellIndexIsTheClampedFloor) {
+  auto oracle = [](float v) {
+    if (std::isnan(v)) return 0.0;
+    return std::clamp(std::floor(double(v)), -1073741824.0, 1073741824.0);
+  };
+  auto expect = [&](float v) { ASSERT_EQ(double(detail::cell_index(v)), oracle(v)) << v; };
+  for (std::uint64_t b = 0; b <= 0xffffffffull; b += 97) {
+    float v;
+    const auto bits = std::uint32_t(b);
+    std::memcpy(&v, &bits, sizeof v);
+    expect(v);
+  }
+  for (float base : {0.0f, 1.0f, -1.0f, 5.0f, -5.0f, 8388608.0f, -8388608.0f, 16777216.0f, -16777216.0f,
+                     1073741824.0f, -1073741824.0f}) {
+    float v = base;
+    for (int s = 0; s < 64; ++s) v = std::nextafter(v, -INFINITY);
+    for (int s = 0; s < 128; ++s, v = std::nextafter(v, INFINITY)) expect(v);
+  }
 }
