@@ -196,16 +196,25 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
     }
     colmap[std::size_t(pc)] = cc;
   }
-  for (int r = 0; r < height; ++r)
-    for (int pc = 0; pc < pw; ++pc) {
-      const int cc = colmap[std::size_t(pc)];
-      if (cc < 0) continue;
-      const std::size_t j = std::size_t(r) * width + cc;
-      if (!selected(points, mask, j)) continue;
-      const std::size_t q = std::size_t(r + w) * pw + pc;
+  // Each row's pixels once (the selection test per pixel, not per padded copy), then its wrapped
+  // columns from the padded row itself.
+  for (int r = 0; r < height; ++r) {
+    const std::size_t row = std::size_t(r + w) * pw;
+    for (int col = 0; col < width; ++col) {
+      const std::size_t j = std::size_t(r) * width + col;
+      if (!points[j].allFinite() || (!mask.empty() && mask[j] == 0)) continue;
+      const std::size_t q = row + std::size_t(col + w);
       xs[q] = points[j].x(), ys[q] = points[j].y(), zs[q] = points[j].z();
       ids[q] = std::int32_t(j);
     }
+    for (int pc = 0; pc < pw; ++pc) {
+      if (pc >= w && pc < w + width) continue;
+      const int cc = colmap[std::size_t(pc)];
+      if (cc < 0) continue;
+      const std::size_t q = row + std::size_t(pc), from = row + std::size_t(cc + w);
+      xs[q] = xs[from], ys[q] = ys[from], zs[q] = zs[from], ids[q] = ids[from];
+    }
+  }
   // Window offsets angularly nearest first, so that the first k - 1 candidates are usually the
   // final ones and replacements are rare, and so that max_candidates keeps the nearest. Angles use
   // the image's own pixel pitch: an OS1-128 has rows twice as close as its columns (0.35 deg
