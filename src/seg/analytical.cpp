@@ -424,16 +424,25 @@ AnalyticalResult segment_every_nth_row(const AnalyticalConfig& c, std::span<cons
       std::size_t best = 0;
       float best_d2 = max_d2;
       bool found = false;
-      for (int sr : {above, below}) {
-        if (sr >= sub_height) continue;
-        for (int dc : {0, -1, 1}) {
-          // The column beside, wrapping around the 360 deg image; a compare instead of an integer
-          // division (six per pixel of every row in between: most of this stage's time).
-          int cc = col + dc;
-          cc = cc < 0 ? cc + width : cc >= width ? cc - width : cc;
-          const std::size_t s = std::size_t(sr) * w + std::size_t(cc);
-          const float d2 = (sub[s] - p).squaredNorm();  // NaN for no return: fails the test
-          if (d2 <= best_d2 && (!found || d2 < best_d2)) best = s, best_d2 = d2, found = true;
+      auto consider = [&](std::size_t s) {
+        const float d2 = (sub[s] - p).squaredNorm();  // NaN for no return: fails the test
+        if (d2 <= best_d2 && (!found || d2 < best_d2)) best = s, best_d2 = d2, found = true;
+      };
+      const bool has_below = below < sub_height;
+      if (col > 0 && col + 1 < width) {
+        // Away from the wrap (all but two columns): the six candidates at fixed offsets.
+        const std::size_t a = std::size_t(above) * w + std::size_t(col), b = a + w;
+        consider(a), consider(a - 1), consider(a + 1);
+        if (has_below) consider(b), consider(b - 1), consider(b + 1);
+      } else {
+        for (int sr : {above, below}) {
+          if (sr >= sub_height) continue;
+          for (int dc : {0, -1, 1}) {
+            // The column beside, wrapping around the 360 deg image.
+            int cc = col + dc;
+            cc = cc < 0 ? cc + width : cc >= width ? cc - width : cc;
+            consider(std::size_t(sr) * w + std::size_t(cc));
+          }
         }
       }
       if (!found) {
