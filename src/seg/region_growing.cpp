@@ -41,13 +41,19 @@ Regions grow_regions(const Normals& normals, const NeighbourLists& neighbours, c
   {
     std::vector<std::int32_t> tmp_order(order.size());
     std::vector<std::uint32_t> tmp_key(key.size());
-    constexpr int kBits = 11;
+    constexpr int kBits = 11, kPasses = 3;
     constexpr std::uint32_t kMask = (1u << kBits) - 1;
-    std::vector<std::uint32_t> count(kMask + 2);
-    for (int shift = 0; shift < 32; shift += kBits) {
-      std::fill(count.begin(), count.end(), 0u);
-      for (std::uint32_t k : key) ++count[((k >> shift) & kMask) + 1];
-      for (std::size_t b = 1; b < count.size(); ++b) count[b] += count[b - 1];
+    constexpr std::size_t kCounts = kMask + 2;
+    // The three digits' histograms in one read of the keys.
+    std::vector<std::uint32_t> counts(kPasses * kCounts, 0);
+    for (std::uint32_t k : key)
+      for (int p = 0; p < kPasses; ++p) ++counts[std::size_t(p) * kCounts + ((k >> (p * kBits)) & kMask) + 1];
+    for (int p = 0; p < kPasses && !key.empty(); ++p) {
+      const int shift = p * kBits;
+      std::uint32_t* count = counts.data() + std::size_t(p) * kCounts;
+      // Every key has the same digit here: the stable pass would leave the order as it is.
+      if (count[((key[0] >> shift) & kMask) + 1] == key.size()) continue;
+      for (std::size_t b = 1; b < kCounts; ++b) count[b] += count[b - 1];
       for (std::size_t t = 0; t < key.size(); ++t) {
         const std::uint32_t slot = count[(key[t] >> shift) & kMask]++;
         tmp_order[slot] = order[t];
