@@ -113,8 +113,9 @@ void reject_clutter_components(AnalyticalResult& res, const NeighbourLists& list
     if (!res.pred[i]) continue;
     const std::int32_t gi = bar_region(i);
     // Neighbours mostly share i's component already: find i's root once per point, not per edge.
+    // (i's own entry would join i with itself.)
     std::int32_t ri = sets.find(std::int32_t(i));
-    for (std::int32_t j : lists.of(i)) {
+    for (std::int32_t j : lists.others(i)) {
       if (!res.pred[std::size_t(j)] || (gi >= 0 && res.region[std::size_t(j)] == gi)) continue;
       const std::int32_t rj = sets.find(j);
       if (rj == ri) continue;
@@ -290,7 +291,7 @@ void propagate_votes(const AnalyticalConfig& c, std::span<const Eigen::Vector3f>
     for (const std::int32_t pi : pending) {
       const auto i = std::size_t(pi);
       int yes = 0, no = 0;
-      for (std::int32_t j : f.lists.of(i)) {
+      for (std::int32_t j : f.lists.others(i)) {  // i itself is undecided: no vote
         if (vote[std::size_t(j)] == 1) ++yes;
         else if (vote[std::size_t(j)] == 0) ++no;
       }
@@ -423,16 +424,25 @@ AnalyticalResult segment_every_nth_row(const AnalyticalConfig& c, std::span<cons
       std::size_t best = 0;
       float best_d2 = max_d2;
       bool found = false;
-      for (int sr : {above, below}) {
-        if (sr >= sub_height) continue;
-        for (int dc : {0, -1, 1}) {
-          // The column beside, wrapping around the 360 deg image; a compare instead of an integer
-          // division (six per pixel of every row in between: most of this stage's time).
-          int cc = col + dc;
-          cc = cc < 0 ? cc + width : cc >= width ? cc - width : cc;
-          const std::size_t s = std::size_t(sr) * w + std::size_t(cc);
-          const float d2 = (sub[s] - p).squaredNorm();  // NaN for no return: fails the test
-          if (d2 <= best_d2 && (!found || d2 < best_d2)) best = s, best_d2 = d2, found = true;
+      auto consider = [&](std::size_t s) {
+        const float d2 = (sub[s] - p).squaredNorm();  // NaN for no return: fails the test
+        if (d2 <= best_d2 && (!found || d2 < best_d2)) best = s, best_d2 = d2, found = true;
+      };
+      const bool has_below = below < sub_height;
+      if (col > 0 && col + 1 < width) {
+        // Away from the wrap (all but two columns): the six candidates at fixed offsets.
+        const std::size_t a = std::size_t(above) * w + std::size_t(col), b = a + w;
+        consider(a), consider(a - 1), consider(a + 1);
+        if (has_below) consider(b), consider(b - 1), consider(b + 1);
+      } else {
+        for (int sr : {above, below}) {
+          if (sr >= sub_height) continue;
+          for (int dc : {0, -1, 1}) {
+            // The column beside, wrapping around the 360 deg image.
+            int cc = col + dc;
+            cc = cc < 0 ? cc + width : cc >= width ? cc - width : cc;
+            consider(std::size_t(sr) * w + std::size_t(cc));
+          }
         }
       }
       if (!found) {

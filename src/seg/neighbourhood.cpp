@@ -196,16 +196,25 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
     }
     colmap[std::size_t(pc)] = cc;
   }
-  for (int r = 0; r < height; ++r)
-    for (int pc = 0; pc < pw; ++pc) {
-      const int cc = colmap[std::size_t(pc)];
-      if (cc < 0) continue;
-      const std::size_t j = std::size_t(r) * width + cc;
-      if (!selected(points, mask, j)) continue;
-      const std::size_t q = std::size_t(r + w) * pw + pc;
+  // Each row's pixels once (the selection test per pixel, not per padded copy), then its wrapped
+  // columns from the padded row itself.
+  for (int r = 0; r < height; ++r) {
+    const std::size_t row = std::size_t(r + w) * pw;
+    for (int col = 0; col < width; ++col) {
+      const std::size_t j = std::size_t(r) * width + col;
+      if (!points[j].allFinite() || (!mask.empty() && mask[j] == 0)) continue;
+      const std::size_t q = row + std::size_t(col + w);
       xs[q] = points[j].x(), ys[q] = points[j].y(), zs[q] = points[j].z();
       ids[q] = std::int32_t(j);
     }
+    for (int pc = 0; pc < pw; ++pc) {
+      if (pc >= w && pc < w + width) continue;
+      const int cc = colmap[std::size_t(pc)];
+      if (cc < 0) continue;
+      const std::size_t q = row + std::size_t(pc), from = row + std::size_t(cc + w);
+      xs[q] = xs[from], ys[q] = ys[from], zs[q] = zs[from], ids[q] = ids[from];
+    }
+  }
   // Window offsets angularly nearest first, so that the first k - 1 candidates are usually the
   // final ones and replacements are rare, and so that max_candidates keeps the nearest. Angles use
   // the image's own pixel pitch: an OS1-128 has rows twice as close as its columns (0.35 deg
@@ -232,7 +241,11 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
   constexpr int kBlock = 64;
   tbb::parallel_for(tbb::blocked_range<int>(0, height, 4), [&](const tbb::blocked_range<int>& rows) {
     std::vector<float> block_d(ns * kBlock);
-    std::vector<std::uint64_t> key(std::size_t(k) + 1);  // (distance bits, spiral rank) of each kept point
+    // (distance bits, spiral rank) of each kept point, in slots 1 .. k - 1. Slots k .. kUnrolled - 1
+    // stay 0, below every kept key, so for k <= kUnrolled the scan for the worst runs a fixed
+    // trip count, which the compiler unrolls (the loop's own counting was half its instructions).
+    constexpr int kUnrolled = 8;
+    std::vector<std::uint64_t> key(std::size_t(std::max(k, kUnrolled)) + 1, 0);
     for (int r = rows.begin(); r < rows.end(); ++r) {
       const float* X = xs.data() + std::size_t(r + w) * pw + w;
       const float* Y = ys.data() + std::size_t(r + w) * pw + w;
@@ -240,6 +253,8 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
       const std::int32_t* I = ids.data() + std::size_t(r + w) * pw + w;
       for (int c0 = 0; c0 < width; c0 += kBlock) {
         const int nb = std::min(kBlock, width - c0);
+        // A block without a selected point has no list to fill: its distances are never read.
+        if (std::all_of(X + c0, X + c0 + nb, [](float x) { return std::isnan(x); })) continue;
         for (std::size_t s = 0; s < ns; ++s) {
           const float* Xo = X + offs[s] + c0;
           const float* Yo = Y + offs[s] + c0;
@@ -278,20 +293,31 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
           idx[n++] = I[c + offs[s]];
         }
         if (s < ns && k > 1) {  // k = 1 keeps the point alone: nothing to replace
-          auto worst_slot = [&] {
-            int w = 1;
-            for (int j = 2; j < k; ++j) w = key[std::size_t(j)] > key[std::size_t(w)] ? j : w;
-            return w;
+          // Every kept point comes earlier in spiral order than the candidates still to come, so a
+          // candidate's key is below the worst's exactly when its distance is: one float test,
+          // which also fails for NaN and for distances beyond the radius (the worst is within it).
+          int worst = 1;
+          float worst_d = 0;
+          auto find_worst = [&] {
+            worst = 1;
+            std::uint64_t wk = key[1];
+            auto visit = [&](int j) {
+              if (key[std::size_t(j)] > wk) wk = key[std::size_t(j)], worst = j;
+            };
+            if (k <= kUnrolled)
+              for (int j = 2; j < kUnrolled; ++j) visit(j);
+            else
+              for (int j = 2; j < k; ++j) visit(j);
+            const auto bits = std::uint32_t(wk >> 32);
+            std::memcpy(&worst_d, &bits, sizeof worst_d);
           };
-          int worst = worst_slot();
+          find_worst();
           for (; s < ns; ++s) {
             const float d = D[s * kBlock];
-            if (!(d <= max_d2)) continue;
-            const std::uint64_t ks = key_of(d, s);
-            if (ks >= key[std::size_t(worst)]) continue;
-            key[std::size_t(worst)] = ks;
+            if (!(d < worst_d)) continue;
+            key[std::size_t(worst)] = key_of(d, s);
             idx[worst] = I[c + offs[s]];
-            worst = worst_slot();
+            find_worst();
           }
         }
         out.count[i] = std::uint16_t(n);

@@ -21,8 +21,11 @@ Regions grow_regions(const Normals& normals, const NeighbourLists& neighbours, c
     throw InputError("region growing: normals and neighbour lists differ in size");
 
   // Seeds by increasing curvature, ties by index. Curvature is a non-negative float, whose bit
-  // pattern orders like its value, so a stable two-pass LSD radix sort on the 32 bits does it in
-  // O(n); the comparison sort it replaces was a fifth of the improved mode's region growing.
+  // pattern orders like its value, so a stable LSD radix sort on the 32 bits does it in O(n); the
+  // comparison sort it replaces was a fifth of the improved mode's region growing. Three passes of
+  // 11 bits, not two of 16: each pass clears and sums 2^11 counters instead of 2^16 (those were a
+  // tenth of this function's instructions on a 32 768-point scan), and any digit width of a
+  // stable LSD sort gives the same order.
   std::vector<std::int32_t> order;
   order.reserve(n);
   std::vector<std::uint32_t> key;
@@ -38,12 +41,21 @@ Regions grow_regions(const Normals& normals, const NeighbourLists& neighbours, c
   {
     std::vector<std::int32_t> tmp_order(order.size());
     std::vector<std::uint32_t> tmp_key(key.size());
-    for (int shift = 0; shift < 32; shift += 16) {
-      std::vector<std::uint32_t> count(65537, 0);
-      for (std::uint32_t k : key) ++count[((k >> shift) & 0xffffu) + 1];
-      for (std::size_t b = 1; b < count.size(); ++b) count[b] += count[b - 1];
+    constexpr int kBits = 11, kPasses = 3;
+    constexpr std::uint32_t kMask = (1u << kBits) - 1;
+    constexpr std::size_t kCounts = kMask + 2;
+    // The three digits' histograms in one read of the keys.
+    std::vector<std::uint32_t> counts(kPasses * kCounts, 0);
+    for (std::uint32_t k : key)
+      for (int p = 0; p < kPasses; ++p) ++counts[std::size_t(p) * kCounts + ((k >> (p * kBits)) & kMask) + 1];
+    for (int p = 0; p < kPasses && !key.empty(); ++p) {
+      const int shift = p * kBits;
+      std::uint32_t* count = counts.data() + std::size_t(p) * kCounts;
+      // Every key has the same digit here: the stable pass would leave the order as it is.
+      if (count[((key[0] >> shift) & kMask) + 1] == key.size()) continue;
+      for (std::size_t b = 1; b < kCounts; ++b) count[b] += count[b - 1];
       for (std::size_t t = 0; t < key.size(); ++t) {
-        const std::uint32_t slot = count[(key[t] >> shift) & 0xffffu]++;
+        const std::uint32_t slot = count[(key[t] >> shift) & kMask]++;
         tmp_order[slot] = order[t];
         tmp_key[slot] = key[t];
       }
@@ -74,7 +86,8 @@ Regions grow_regions(const Normals& normals, const NeighbourLists& neighbours, c
       const std::int32_t cur = members[q];
       if (q > 0 && !(normals.curvature[std::size_t(cur)] < config.curvature_threshold)) continue;
       const Eigen::Vector3f& nc = normals.normal[std::size_t(config.compare_with_seed ? seed : cur)];
-      for (std::int32_t nb : neighbours.of(std::size_t(cur))) {
+      // cur itself is in the region already: its own entry would be skipped below.
+      for (std::int32_t nb : neighbours.others(std::size_t(cur))) {
         if (nb < 0 || segment[std::size_t(nb)] >= 0) continue;
         const Eigen::Vector3f& nn = normals.normal[std::size_t(nb)];
         if (std::abs(nc.dot(nn)) < cos_thr) continue;
