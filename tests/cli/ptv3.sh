@@ -8,9 +8,7 @@ T="$1"
 . "$(dirname "$0")/lib/common.sh"
 py=/usr/bin/python3
 
-tiny_sensor "$dir/tiny.yaml"
-"$T" simulate --scene ortho-test --sensor "$dir/tiny.yaml" --seed 11 --count 3 --out "$dir/data" >/dev/null 2>&1 ||
-  { echo "FAIL simulate"; exit 1; }
+tiny_dataset 11
 
 train() { "$T" train --model ptv3 --small --features C --voxel 0.1 --data "$dir/data" --out "$dir/m" --val-split 0.34 --threads 1 "$@"; }
 train --epochs 1 >"$dir/out" 2>"$dir/err"

@@ -11,9 +11,7 @@ T="$1"
 . "$(dirname "$0")/lib/common.sh"
 py=/usr/bin/python3
 
-tiny_sensor "$dir/tiny.yaml"
-"$T" simulate --scene ortho-test --sensor "$dir/tiny.yaml" --seed 12 --count 3 --out "$dir/data" >/dev/null 2>&1 ||
-  { echo "FAIL simulate"; exit 1; }
+tiny_dataset 12
 
 # Option errors come before any model is loaded, so they need no model directory.
 ev() { "$T" evaluate --method learned --model "$dir/m" --data "$dir/data" "$@"; }

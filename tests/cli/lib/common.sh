@@ -58,3 +58,11 @@ vertical_fov_deg: 45
 horizontal_steps: 64
 YAML
 }
+
+# tiny_dataset SEED: three scans of ortho-test from the tiny sensor into $dir/data (the sensor's
+# YAML in $dir/tiny.yaml), the inputs of the small learning tests; fails the test if it cannot.
+tiny_dataset() {
+  tiny_sensor "$dir/tiny.yaml"
+  "$T" simulate --scene ortho-test --sensor "$dir/tiny.yaml" --seed "$1" --count 3 --out "$dir/data" >/dev/null 2>&1 ||
+    { echo "FAIL simulate"; exit 1; }
+}
