@@ -91,6 +91,14 @@ SharedMlp::SharedMlp(int in_channels, const std::vector<int>& widths, Norm norm)
   }
 }
 
+void fold_scan_norm(const ScanNormImpl& norm, torch::Tensor encoder, const torch::Tensor& weight_t,
+                    const torch::Tensor& bias, const torch::Tensor& query_in, torch::Tensor query_out) {
+  const auto [scale, shift] = norm.affine(encoder);
+  // The query rows take the encoder rows' normalization, folded into this scan's weights.
+  if (query_in.size(0) > 0) torch::addmm_out(query_out, bias * scale + shift, query_in, weight_t * scale);
+  encoder.mul_(scale).add_(shift);
+}
+
 bool SharedMlp::folded() const {
   // BatchNorm folds only with its running statistics (eval mode); ScanNorm's statistics are the
   // rows' own in training and inference alike.
@@ -200,15 +208,9 @@ std::pair<torch::Tensor, torch::Tensor> SharedMlp::forward_pair_folded(torch::Te
     torch::Tensor q = torch::empty({query.size(0), e.size(1)}, query.options());
     const torch::Tensor weight_t = lin->weight.t();
     for (std::size_t b = 0; b < enc_offset.size(); ++b) {
-      torch::Tensor rows = e.slice(0, begin_of(enc_offset, b), enc_offset[b]);
-      const auto [scale, shift] = layer_affine(i, rows);
       const std::int64_t q0 = begin_of(query_offset, b), q1 = query_offset[b];
-      // The query rows take the encoder rows' normalization, folded into this scan's weights.
-      if (q1 > q0) {
-        torch::Tensor out = q.slice(0, q0, q1);
-        torch::addmm_out(out, lin->bias * scale + shift, query.slice(0, q0, q1), weight_t * scale);
-      }
-      rows.mul_(scale).add_(shift);
+      fold_scan_norm(*sn_[i], e.slice(0, begin_of(enc_offset, b), enc_offset[b]), weight_t, lin->bias,
+                     query.slice(0, q0, q1), q.slice(0, q0, q1));
     }
     encoder = e.relu_();
     query = q.relu_();

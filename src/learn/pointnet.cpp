@@ -73,14 +73,9 @@ torch::Tensor PointNetSeg::forward_folded(const torch::Tensor& encoder_local, co
   for (std::size_t b = 0; b < batch.offset.size(); ++b) {
     const torch::Tensor g = global.slice(0, std::int64_t(b), std::int64_t(b) + 1);
     torch::Tensor rows = e.slice(0, begin_of(batch.offset, b), batch.offset[b]);
-    rows.add_(g);
-    const auto [scale, shift] = first_sn_->affine(rows);
+    rows.add_(g);  // the scan's global part joins the bias of its rows
     const std::int64_t q0 = begin_of(qoff, b), q1 = qoff[b];
-    if (q1 > q0) {
-      torch::Tensor out = q.slice(0, q0, q1);
-      torch::addmm_out(out, (first_local_->bias + g) * scale + shift, local.slice(0, q0, q1), weight_t * scale);
-    }
-    rows.mul_(scale).add_(shift);
+    fold_scan_norm(*first_sn_, rows, weight_t, first_local_->bias + g, local.slice(0, q0, q1), q.slice(0, q0, q1));
   }
   return out_->forward(head_->forward_pair(e.relu_(), batch.offset, q.relu_(), qoff).second).squeeze(1);
 }

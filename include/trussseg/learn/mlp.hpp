@@ -39,6 +39,13 @@ class ScanNormImpl : public torch::nn::Module {
 };
 TORCH_MODULE(ScanNorm);
 
+/// One scan's rows of a layer at inference, its ScanNorm folded in: the normalization's (scale,
+/// shift) comes from `encoder` (the scan's encoder rows of x W^T + b, normalized in place); the
+/// scan's query rows `query_in` go through one matrix product with the weights and `bias` scaled by
+/// it into `query_out`. ReLU is left to the caller (one pass over all scans).
+void fold_scan_norm(const ScanNormImpl& norm, torch::Tensor encoder, const torch::Tensor& weight_t,
+                    const torch::Tensor& bias, const torch::Tensor& query_in, torch::Tensor query_out);
+
 /// "batch" | "scan"; throws InputError naming `source` otherwise.
 Norm parse_norm(const std::string& name, const std::string& source);
 std::string to_string(Norm norm);
