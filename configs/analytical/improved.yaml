@@ -52,3 +52,6 @@ mixed_min_step: 0.08  # mixed pixels: both range steps around one exceed this (m
 mixed_range_step: 0.005  # mixed pixels: ... plus this times its range (m per m)
 mixed_flat_ratio: 0.5  # mixed pixels: a side is flat where the next step is below this fraction
 mixed_max_gap: 0.6  # mixed pixels: the two neighbours lie at most this far apart in range (m)
+smooth_window: 2  # organized input: normals from ranges smoothed along the beams over this half-window (pixels; 0 = off)
+smooth_tolerance: 0.025  # range smoothing: a symmetric pair joins the mean if |r(a) + r(b) - 2 r| is below this (m) ...
+smooth_range_tolerance: 0  # range smoothing: ... plus this times the range (m per m)

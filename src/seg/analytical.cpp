@@ -11,6 +11,7 @@
 #include "trussseg/seg/density_filter.hpp"
 #include "trussseg/seg/mixed_pixels.hpp"
 #include "trussseg/seg/normals.hpp"
+#include "trussseg/seg/range_smoothing.hpp"
 #include "trussseg/seg/ransac_plane.hpp"
 #include "trussseg/seg/region_growing.hpp"
 #include "trussseg/seg/voxel_grid.hpp"
@@ -192,8 +193,10 @@ struct FineNeighbourhoods {
 
 /// Normals and region-growing neighbourhoods over `domain`. The paper authors' code takes normals
 /// over the whole cloud and region-growing neighbours (another k) within the domain; by default
-/// one set of lists serves both, which halves the neighbour searches.
+/// one set of lists serves both, which halves the neighbour searches. The lists come from
+/// `points`, the covariances from `normal_points` (the same, or their range-smoothed copy).
 FineNeighbourhoods fine_neighbourhoods(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points,
+                                       std::span<const Eigen::Vector3f> normal_points,
                                        const std::vector<std::uint8_t>& valid, const std::vector<std::uint8_t>& domain,
                                        int width, int height) {
   const NormalsConfig& nc = c.normals;
@@ -201,7 +204,7 @@ FineNeighbourhoods fine_neighbourhoods(const AnalyticalConfig& c, std::span<cons
   const std::vector<std::uint8_t>& normals_domain = c.normals_whole_cloud ? valid : domain;
   FineNeighbourhoods f;
   f.lists = normal_neighbourhoods(points, normals_domain, nc, width, height);
-  f.normals = normals_from_neighbourhoods(points, f.lists, nc.viewpoint, c.shape_classifier ? &f.spread : nullptr,
+  f.normals = normals_from_neighbourhoods(normal_points, f.lists, nc.viewpoint, c.shape_classifier ? &f.spread : nullptr,
                                           c.shape_classifier ? &f.axis : nullptr);
   if (own_rg_lists) {
     NormalsConfig rc = nc;
@@ -316,8 +319,10 @@ void propagate_votes(const AnalyticalConfig& c, std::span<const Eigen::Vector3f>
 /// The whole pipeline on every point (row_step aside): coarse step, fine step (normals, region
 /// growing, then the paper's region test or the improved mode's shape classes and votes), density
 /// filter. Each stage's time goes to res.timings. Points with excluded[i] != 0 (empty: none) are
-/// treated as no-return rays by every stage, as NaN points are.
+/// treated as no-return rays by every stage, as NaN points are. `normal_points` (empty: `points`)
+/// are the positions the normals are computed from, index for index.
 AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points,
+                                  std::span<const Eigen::Vector3f> normal_points,
                                   std::span<const std::uint8_t> excluded, int width, int height) {
   const auto t_start = Clock::now();
   auto t = t_start;
@@ -338,7 +343,8 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
     // improved mode (whose regions may overrule the slab anywhere), on every point.
     const std::vector<std::uint8_t>& domain = (c.coarse && !c.shape_classifier) ? res.coarse_ground : valid;
     // Normals and shapes live only in this block, so the density filter's peak memory is not raised.
-    FineNeighbourhoods fine = fine_neighbourhoods(c, points, valid, domain, width, height);
+    FineNeighbourhoods fine =
+        fine_neighbourhoods(c, points, normal_points.empty() ? points : normal_points, valid, domain, width, height);
     lists_cover_all = &domain == &valid;
     std::vector<std::int8_t> vote;  // improved: -1 undecided, 0 background, 1 structure
     if (c.shape_classifier) vote = take_out_lines(c, res, fine);
@@ -381,6 +387,7 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
 /// segmented rows. Excluded points (as in segment_all_rows) are no-return rays in the copied rows
 /// and get no decision of their own.
 AnalyticalResult segment_every_nth_row(const AnalyticalConfig& c, std::span<const Eigen::Vector3f> points,
+                                       std::span<const Eigen::Vector3f> normal_points,
                                        std::span<const std::uint8_t> excluded, int width, int height) {
   const auto t_start = Clock::now();
   const int step = c.row_step;
@@ -394,8 +401,15 @@ AnalyticalResult segment_every_nth_row(const AnalyticalConfig& c, std::span<cons
     for (std::size_t r = 0; r < std::size_t(sub_height); ++r)
       for (std::size_t col = 0; col < w; ++col)
         if (excluded[r * std::size_t(step) * w + col]) sub[r * w + col] = Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
+  // The same rows of the normals' positions (NaN where the copy is).
+  std::vector<Eigen::Vector3f> sub_normal;
+  if (!normal_points.empty()) {
+    sub_normal.resize(sub.size());
+    for (std::size_t s = 0; s < sub.size(); ++s)
+      sub_normal[s] = sub[s].allFinite() ? normal_points[(s / w) * std::size_t(step) * w + s % w] : sub[s];
+  }
   const double copy_ms = std::chrono::duration<double, std::milli>(Clock::now() - t_start).count();
-  AnalyticalResult part = segment_all_rows(c, sub, {}, width, sub_height);
+  AnalyticalResult part = segment_all_rows(c, sub, sub_normal, {}, width, sub_height);
 
   const auto t_rows = Clock::now();
   AnalyticalResult res;
@@ -477,9 +491,15 @@ AnalyticalResult AnalyticalSegmenter::segment(std::span<const Eigen::Vector3f> p
   // taken out through the stages' validity mask (finite_mask), so the cloud is not copied.
   std::vector<std::uint8_t> mixed;
   if (config_.mixed_pixel_filter && organized) mixed = find_mixed_pixels(points, w, h, config_.mixed_pixels);
+  // Smoothed ranges serve the normals' covariances only (range_smoothing.hpp); neighbourhoods,
+  // the support plane, region shapes and distances stay on the measured points, so a smoothed
+  // corner cannot move a region's extent or a point's slab. Mixed pixels neither move nor pull
+  // their neighbours.
+  std::vector<Eigen::Vector3f> smoothed;
+  if (config_.range_smoothing.window > 0 && organized) smoothed = smooth_ranges(points, w, h, mixed, config_.range_smoothing);
   if (config_.row_step > 1 && organized && h >= 2 * config_.row_step)
-    return segment_every_nth_row(config_, points, mixed, w, h);
-  return segment_all_rows(config_, points, mixed, w, h);
+    return segment_every_nth_row(config_, points, smoothed, mixed, w, h);
+  return segment_all_rows(config_, points, smoothed, mixed, w, h);
 }
 
 }  // namespace trussseg

@@ -146,6 +146,12 @@ AnalyticalConfig analytical_config_for_mode(AnalyticalMode mode) {
   // support plane are ground next to a bar's foot, whose neighbourhoods straddle both.
   c.mixed_pixel_filter = true;
   c.ground_snap = 0.03f;
+  // Normals from ranges averaged over the 5 x 5 window's symmetric pairs that continue a smooth
+  // surface (second difference within 2.5 cm): the range noise of close bar faces (1.5 cm against
+  // a neighbourhood a few centimetres wide) no longer breaks them up (docs/mixed-pixels.md;
+  // chosen on the realistic and clean validation scans 20, 50, 80 of seeds 100-109).
+  c.range_smoothing.window = 2;
+  c.range_smoothing.tolerance = 0.025f;
   // The regions and the clutter components already decide what is structure; the density
   // filter is left to drop isolated returns (no other structure point within 0.77 m).
   c.density_filter.radius = 0.77f;
@@ -215,6 +221,9 @@ void validate(const AnalyticalConfig& c) {
   if (!(c.mixed_pixels.range_step >= 0 && c.mixed_pixels.range_step <= 1)) fail("mixed_range_step", "must be in [0, 1]");
   if (!(c.mixed_pixels.flat_ratio >= 0 && c.mixed_pixels.flat_ratio <= 1)) fail("mixed_flat_ratio", "must be in [0, 1]");
   positive(c.mixed_pixels.max_gap, "mixed_max_gap");
+  if (c.range_smoothing.window < 0 || c.range_smoothing.window > 8) fail("smooth_window", "must be in [0, 8] (0 = off)");
+  factor(c.range_smoothing.tolerance, "smooth_tolerance");
+  factor(c.range_smoothing.range_tolerance, "smooth_range_tolerance");
 }
 
 
@@ -288,6 +297,11 @@ const std::vector<AnalyticalConfigField>& analytical_config_fields() {
       {"mixed_range_step", FIELD(mixed_pixels.range_step), "mixed pixels: ... plus this times its range (m per m)"},
       {"mixed_flat_ratio", FIELD(mixed_pixels.flat_ratio), "mixed pixels: a side is flat where the next step is below this fraction"},
       {"mixed_max_gap", FIELD(mixed_pixels.max_gap), "mixed pixels: the two neighbours lie at most this far apart in range (m)"},
+      {"smooth_window", FIELD(range_smoothing.window),
+       "organized input: normals from ranges smoothed along the beams over this half-window (pixels; 0 = off)"},
+      {"smooth_tolerance", FIELD(range_smoothing.tolerance),
+       "range smoothing: a symmetric pair joins the mean if |r(a) + r(b) - 2 r| is below this (m) ..."},
+      {"smooth_range_tolerance", FIELD(range_smoothing.range_tolerance), "range smoothing: ... plus this times the range (m per m)"},
   };
   return f;
 }

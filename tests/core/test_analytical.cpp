@@ -174,6 +174,9 @@ TEST(Analytical, RowStepSegmentsEveryNthRowAndGivesTheRestANeighboursDecision) {
   const tt::Scan scan = tt::cast(s, 512, 128, 45.0f, 0.008f, 3);
   AnalyticalConfig every = analytical_config_for_mode("improved");
   every.row_step = 1;
+  // The range smoothing of the normals reads the full image (the odd rows too, as the mixed-pixel
+  // filter does), so only without it are the even rows the segmentation of the even-row image.
+  every.range_smoothing.window = 0;
   AnalyticalConfig second = every;
   second.row_step = 2;
   const auto r = AnalyticalSegmenter(second).segment(scan.points, scan.width, scan.height);

@@ -36,6 +36,7 @@ Decisions decisions_of(const std::vector<std::uint8_t>& pred) {
 }
 
 struct Case {
+  const char* sensor;
   bool organized;
   const char* mode;
   std::size_t index;
@@ -51,35 +52,43 @@ TEST(DecisionsUnchanged, SimulatedOrthoTestScans) {
   const Case cases[] = {
       // hybrid's rows were recomputed once when the paper presets changed on purpose to follow the
       // authors' implementation (docs/peer-rs-seg.md); improved's rows were recomputed once when
-      // improved was re-tuned on purpose for the realistic sensor (docs/mixed-pixels.md).
-      {true, "improved", 0, 33941, 10492005436712990770ull},
-      {true, "hybrid", 1, 20630, 12763575511554044765ull},
-      {false, "improved", 0, 33985, 6427142530655237628ull},
-      {false, "hybrid", 1, 22951, 77291248717630370ull},
+      // improved was re-tuned on purpose for the realistic sensor (docs/mixed-pixels.md). The
+      // realistic sensor's rows were added with the range smoothing of improved's normals, whose
+      // decisions on these two clean scans are those of the build before it.
+      {"os1-128-ideal", true, "improved", 0, 33941, 10492005436712990770ull},
+      {"os1-128-ideal", true, "hybrid", 1, 20630, 12763575511554044765ull},
+      {"os1-128-ideal", false, "improved", 0, 33985, 6427142530655237628ull},
+      {"os1-128-ideal", false, "hybrid", 1, 22951, 77291248717630370ull},
+      {"os1-128", true, "improved", 0, 35658, 12092858700970091249ull},
+      {"os1-128", true, "improved", 1, 35189, 4787582083012595326ull},
+      {"os1-128", true, "hybrid", 1, 21098, 9219922560113731647ull},
   };
   // TRUSSSEG_PRINT_DECISIONS=1 prints the numbers instead of checking them (how they were made).
   const bool print_only = std::getenv("TRUSSSEG_PRINT_DECISIONS") != nullptr;
+  for (const std::string sensor : {"os1-128-ideal", "os1-128"})
   for (bool organized : {true, false}) {
+    if (sensor == "os1-128" && !organized) continue;
     DatasetOptions o;
     o.scene = load_scene_spec("ortho-test");
-    o.sensor = load_sensor_model("os1-128-ideal");  // the clean model, byte-identical to the sensor these numbers were computed on
+    // The clean model is byte-identical to the sensor the first numbers were computed on.
+    o.sensor = load_sensor_model(sensor);
     o.seed = 100;
     o.count = 2;
     o.organized = organized;
-    const fs::path sub = dir / (organized ? "organized" : "unorganized");
+    const fs::path sub = dir / sensor / (organized ? "organized" : "unorganized");
     generate_dataset(o, sub);
     for (const Case& c : cases) {
-      if (c.organized != organized) continue;
+      if (c.organized != organized || sensor != c.sensor) continue;
       const PointCloud cloud = read_pcd(sub / scan_file_name(c.index));
       const AnalyticalSegmenter seg(analytical_config_for_mode(c.mode));
       const AnalyticalResult r = seg.segment(cloud.positions(), int(cloud.width), int(cloud.height));
       const Decisions d = decisions_of(r.pred);
       if (print_only) {
-        std::printf("{%s, \"%s\", %zu, %zu, %lluull},\n", organized ? "true" : "false", c.mode, c.index, d.structure,
+        std::printf("{\"%s\", %s, \"%s\", %zu, %zu, %lluull},\n", c.sensor, organized ? "true" : "false", c.mode, c.index, d.structure,
                     (unsigned long long)d.hash);
         continue;
       }
-      SCOPED_TRACE(std::string(c.mode) + (organized ? " organized" : " unorganized"));
+      SCOPED_TRACE(sensor + " " + c.mode + (organized ? " organized" : " unorganized"));
       EXPECT_EQ(d.structure, c.structure);
       EXPECT_EQ(d.hash, c.hash);
     }

@@ -15,6 +15,7 @@
 #include "trussseg/seg/density_filter.hpp"
 #include "trussseg/seg/mixed_pixels.hpp"
 #include "trussseg/seg/normals.hpp"
+#include "trussseg/seg/range_smoothing.hpp"
 #include "trussseg/seg/ransac_plane.hpp"
 #include "trussseg/seg/region_growing.hpp"
 
@@ -136,6 +137,13 @@ struct AnalyticalConfig {
   /// neighbourhood and are background. The mixed_* keys are mixed_pixels' fields.
   bool mixed_pixel_filter = false;
   MixedPixelConfig mixed_pixels;  ///< the mixed_* keys
+  /// Organized input: normals from range-smoothed positions (seg/range_smoothing.hpp): each point
+  /// moved along its ray to the mean range of the symmetric window pairs that continue a smooth
+  /// surface through it, on the full image before row_step picks rows, mixed pixels left out. A
+  /// real sensor's range noise scatters the normals of close bar faces. Every other stage reads
+  /// the measured points. YAML keys: smooth_window = window (half-size in pixels; 0 = off, the
+  /// default), smooth_tolerance = tolerance (m), smooth_range_tolerance = range_tolerance (m per m).
+  RangeSmoothingConfig range_smoothing{.window = 0};
 
   // The improved mode's geometric constants (fixed numbers in analytical.cpp before; these
   // defaults are those numbers, so every decision is as it was).
