@@ -496,9 +496,10 @@ AnalyticalResult AnalyticalSegmenter::segment(std::span<const Eigen::Vector3f> p
   // corner cannot move a region's extent or a point's slab. Mixed pixels neither move nor pull
   // their neighbours.
   std::vector<Eigen::Vector3f> smoothed;
-  if (config_.range_smoothing.window > 0 && organized) smoothed = smooth_ranges(points, w, h, mixed, config_.range_smoothing);
-  if (config_.row_step > 1 && organized && h >= 2 * config_.row_step)
-    return segment_every_nth_row(config_, points, smoothed, mixed, w, h);
+  const bool rows = config_.row_step > 1 && organized && h >= 2 * config_.row_step;
+  if (config_.range_smoothing.window > 0 && organized)
+    smoothed = smooth_ranges(points, w, h, mixed, config_.range_smoothing, rows ? config_.row_step : 1);
+  if (rows) return segment_every_nth_row(config_, points, smoothed, mixed, w, h);
   return segment_all_rows(config_, points, smoothed, mixed, w, h);
 }
 

@@ -10,7 +10,8 @@
 namespace trussseg {
 
 std::vector<Eigen::Vector3f> smooth_ranges(std::span<const Eigen::Vector3f> points, int width, int height,
-                                           std::span<const std::uint8_t> excluded, const RangeSmoothingConfig& config) {
+                                           std::span<const std::uint8_t> excluded, const RangeSmoothingConfig& config,
+                                           int row_step) {
   if (width < 0 || height < 0 || std::size_t(width) * std::size_t(height) != points.size())
     throw InputError("range smoothing: " + std::to_string(points.size()) + " points are not a " +
                      std::to_string(width) + " x " + std::to_string(height) + " range image");
@@ -18,6 +19,7 @@ std::vector<Eigen::Vector3f> smooth_ranges(std::span<const Eigen::Vector3f> poin
     throw InputError("range smoothing: mask size differs from the point count");
   if (config.window < 0 || config.window > 8)
     throw InputError("range smoothing: window must be in [0, 8], got " + std::to_string(config.window));
+  if (row_step < 1) throw InputError("range smoothing: row_step must be >= 1, got " + std::to_string(row_step));
   std::vector<Eigen::Vector3f> out(points.begin(), points.end());
   const int pad = config.window;
   if (pad == 0 || points.empty()) return out;
@@ -38,22 +40,32 @@ std::vector<Eigen::Vector3f> smooth_ranges(std::span<const Eigen::Vector3f> poin
   for (int dr = 0; dr <= pad; ++dr)
     for (int dc = -pad; dc <= pad; ++dc)
       if (dr > 0 || dc > 0) offsets.push_back(std::ptrdiff_t(dr) * std::ptrdiff_t(pw) + dc);
-  for (int row = 0; row < height; ++row) {
-    const float* line = range.data() + std::size_t(row + pad) * pw + std::size_t(pad);
-    for (int col = 0; col < width; ++col) {
-      const float* at = line + col;
-      const float r = *at;
-      if (!std::isfinite(r) || !(r > 0)) continue;
-      const float tol = config.tolerance + config.range_tolerance * r;
-      float sum = r;
-      int n = 1;
-      for (const std::ptrdiff_t o : offsets) {
-        const float pair = at[o] + at[-o];
-        if (std::abs(pair - 2 * r) <= tol) sum += pair, n += 2;  // NaN fails
+  // Column by column within a row, offset by offset: contiguous loads and branch-free sums that
+  // the compiler vectorizes (the thresholds in locals and the sums in arrays of their own, so that
+  // no store can alias them). The sums run in the same order as a pixel-by-pixel loop would.
+  const float tolerance = config.tolerance, range_tolerance = config.range_tolerance;
+  const std::size_t cols = std::size_t(width);
+  std::vector<float> sums(2 * cols);
+  float* __restrict sum = sums.data();
+  float* __restrict count = sums.data() + cols;
+  for (int row = 0; row < height; row += row_step) {
+    const float* __restrict at = range.data() + std::size_t(row + pad) * pw + std::size_t(pad);
+    for (std::size_t col = 0; col < cols; ++col) sum[col] = at[col], count[col] = 1;
+    for (const std::ptrdiff_t o : offsets) {
+      const float* __restrict fwd = at + o;
+      const float* __restrict back = at - o;
+      for (std::size_t col = 0; col < cols; ++col) {
+        const float r = at[col], pair = fwd[col] + back[col];
+        const bool ok = std::abs(pair - 2 * r) <= tolerance + range_tolerance * r;  // NaN fails
+        sum[col] += ok ? pair : 0.0f;
+        count[col] += ok ? 2.0f : 0.0f;
       }
-      if (n == 1) continue;
-      const std::size_t i = std::size_t(row) * std::size_t(width) + std::size_t(col);
-      out[i] = points[i] * (sum / float(n) / r);
+    }
+    for (std::size_t col = 0; col < cols; ++col) {
+      const float r = at[col];
+      if (!std::isfinite(r) || !(r > 0) || count[col] == 1) continue;
+      const std::size_t i = std::size_t(row) * cols + col;
+      out[i] = points[i] * (sum[col] / count[col] / r);
     }
   }
   return out;

@@ -59,6 +59,11 @@ TEST(RangeSmoothing, NoisyWallGetsQuieterAndStaysInPlace) {
       // Along its own ray: the direction does not change.
       EXPECT_LT((out[i].normalized() - pts[i].normalized()).norm(), 1e-5f) << r << "," << c;
     }
+  // Every second row only: those rows as before (all rows still serve as pair members), the others
+  // as measured.
+  const auto even = smooth_ranges(pts, kW, kH, {}, cfg, 2);
+  for (std::size_t i = 0; i < pts.size(); ++i) EXPECT_EQ(even[i], (i / kW) % 2 == 0 ? out[i] : pts[i]) << i;
+  EXPECT_THROW(smooth_ranges(pts, kW, kH, {}, cfg, 0), InputError);
   const double raw_rms = std::sqrt(raw2 / inner), smooth_rms = std::sqrt(smooth2 / inner);
   EXPECT_NEAR(raw_rms, 0.015, 0.002);
   EXPECT_LT(smooth_rms, 0.3 * raw_rms);  // sqrt(1/25) = 0.2 for independent noise

@@ -38,10 +38,12 @@ struct RangeSmoothingConfig {
 /// The points of the width x height row-major range image (sensor at the origin) with smoothed
 /// ranges. Points with excluded[i] != 0 (empty: none) and no-return (non-finite) points neither
 /// move nor serve as pair members; they are copied as they are. Columns do not wrap around.
-/// Linear in the pixels. points.size() must equal width x height, and excluded be empty or of that
-/// size (InputError).
+/// Only rows 0, row_step, 2 row_step, ... are smoothed (the rows a caller that segments every
+/// row_step-th row reads; all rows still serve as pair members); the others are copied as well.
+/// Linear in the pixels. points.size() must equal width x height, excluded be empty or of that
+/// size, and row_step >= 1 (InputError).
 std::vector<Eigen::Vector3f> smooth_ranges(std::span<const Eigen::Vector3f> points, int width, int height,
                                            std::span<const std::uint8_t> excluded,
-                                           const RangeSmoothingConfig& config = {});
+                                           const RangeSmoothingConfig& config = {}, int row_step = 1);
 
 }  // namespace trussseg
