@@ -299,3 +299,38 @@ TEST(Analytical, InvalidConfigThrows) {
   c.cluster_check.check = ClusterCheck(7);
   EXPECT_THROW(AnalyticalSegmenter{c}, InputError);
 }
+
+TEST(Analytical, RangeSmoothedNormalsKeepNoisyCloseBarFacesInRegions) {
+  // Bars 2-3.6 m from the sensor with the realistic sensor's 1.5 cm of range noise
+  // (docs/sensor.md): at that range a bar face's 8-point neighbourhood spans a few centimetres,
+  // so its normals scatter beyond the region-growing angle and a third of the bar points join no
+  // bar-face region. Smoothed ranges for the normals put clearly more of them into bar-face
+  // regions (about 66 -> 75 % here), and the decisions do not get worse.
+  tt::Scene scene;
+  scene.ground_z = -1.5f;
+  scene.max_range = 20.0f;
+  for (auto [x, y] : {std::pair{2.0f, 0.0f}, {-1.5f, 1.5f}, {0.5f, -2.5f}, {-2.5f, -2.0f}, {3.0f, 2.0f}})
+    scene.bars.push_back(tt::vertical_bar(x, y));
+  AnalyticalConfig on = analytical_config_for_mode("improved");
+  ASSERT_GT(on.range_smoothing.window, 0);
+  AnalyticalConfig off = on;
+  off.range_smoothing.window = 0;
+  for (unsigned seed : {5u, 6u, 7u}) {
+    const tt::Scan scan = tt::cast(scene, 512, 128, 45.0f, 0.015f, seed);
+    auto in_bar_faces = [&](const AnalyticalResult& r) {
+      std::size_t n = 0;
+      for (std::size_t i = 0; i < scan.points.size(); ++i)
+        n += scan.truth[i] == 1 && r.region[i] >= 0 && r.clusters[std::size_t(r.region[i])].accepted;
+      return double(n);
+    };
+    double bar_points = 0;
+    for (auto t : scan.truth) bar_points += t == 1;
+    ASSERT_GT(bar_points, 3000);
+    const AnalyticalResult a = AnalyticalSegmenter(off).segment(scan.points, scan.width, scan.height);
+    const AnalyticalResult b = AnalyticalSegmenter(on).segment(scan.points, scan.width, scan.height);
+    SCOPED_TRACE(seed);
+    EXPECT_GT(in_bar_faces(b), in_bar_faces(a) + 0.05 * bar_points);
+    EXPECT_GE(iou(b.pred, scan.truth), iou(a.pred, scan.truth) - 1e-3);
+    EXPECT_GT(iou(b.pred, scan.truth), 0.99);
+  }
+}
