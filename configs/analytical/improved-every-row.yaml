@@ -26,3 +26,4 @@ density_reference_range: 5.0
 # Tuned before the realistic sensor's stages, which it leaves off (docs/mixed-pixels.md).
 ground_snap: 0.0
 mixed_pixel_filter: false
+smooth_window: 0
