@@ -53,7 +53,9 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--device", args->opt.device, "cpu | cuda | cuda:N")->capture_default_str();
   cmd->add_option("--threads", args->threads, "libtorch threads (0 = one per core)")->capture_default_str();
   cmd->add_option("--seed", args->opt.seed, "seed of weights, split, sampling and augmentation")->capture_default_str();
-  cmd->add_flag("--resume", args->opt.resume, "continue an interrupted training in --out");
+  cmd->add_flag("--resume", args->opt.resume,
+               "continue an interrupted training in --out, with its own architecture, sample size, normals "
+               "and base model (run.json there); the other training options must be as before");
   cmd->add_option("--init", args->init, "fine-tune: start from the weights of this trained model directory "
                                         "(same --model and --features; its architecture and normals are kept, and its sample size and block unless "
                                         "--points or --block is given)");
@@ -65,6 +67,8 @@ void add_train_command(CLI::App& app) {
     args->points_given = cmd->count("--points") > 0;
     args->block_given = cmd->count("--block") > 0;
     args->lr_given = cmd->count("--lr") > 0;
+    for (const char* name : {"--points", "--block", "--voxel", "--small", "--radius-scale", "--normals-k"})
+      if (args->shape_option_given.empty() && cmd->count(name) > 0) args->shape_option_given = name;
     learn_plugin("train").run_train(*args);
   });
 }

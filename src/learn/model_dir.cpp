@@ -64,6 +64,18 @@ std::string trimmed(double v) {
 
 }  // namespace
 
+nlohmann::json normals_to_json(const NormalsConfig& n) {
+  return {{"k", n.k}, {"window", n.window}, {"max_distance", n.max_distance}};
+}
+
+NormalsConfig normals_from_json(const nlohmann::json& j) {
+  NormalsConfig n;
+  n.k = j.at("k").get<int>();
+  n.window = j.at("window").get<int>();
+  n.max_distance = j.at("max_distance").get<float>();
+  return n;
+}
+
 nlohmann::json describe_model(const ModelSpec& spec, const TrainOptions& o, const NormalsConfig& normals,
                               const TrainSummary& s, const nlohmann::json& data) {
   auto metrics_json = [](const Metrics& m) {
@@ -91,7 +103,7 @@ nlohmann::json describe_model(const ModelSpec& spec, const TrainOptions& o, cons
                                   " m side (floor(p / voxel)); a voxel's features are the mean of its points' features, every point scores as its voxel"
                             : (spec.block > 0 ? "sensor frame shifted to the block's centre in x and y, metres, unnormalized"
                                               : "sensor frame, metres, unnormalized")},
-        {"normals", {{"k", normals.k}, {"window", normals.window}, {"max_distance", normals.max_distance}}}}},
+        {"normals", normals_to_json(normals)}}},
       {"training",
        {{"epochs_max", o.epochs}, {"epochs_run", int(s.epochs.size())}, {"best_epoch", s.best_epoch},
         {"batch", o.batch}, {"samples_per_scan", o.samples_per_scan}, {"lr", o.lr}, {"weight_decay", o.weight_decay}, {"seed", o.seed},
@@ -220,9 +232,7 @@ LoadedModel load_model_dir(const fs::path& dir, const torch::Device& device, int
     const auto& input = m.meta.at("input");
     m.points = input.at("points").get<int>();
     if (m.points < 1) throw InputError(json_path.string() + ": input.points must be >= 1");
-    m.normals.k = input.at("normals").at("k").get<int>();
-    m.normals.window = input.at("normals").at("window").get<int>();
-    m.normals.max_distance = input.at("normals").at("max_distance").get<float>();
+    m.normals = normals_from_json(input.at("normals"));
     m.threshold_pr = m.meta.at("thresholds").at("pr").at("threshold").get<double>();
     m.threshold_roc = m.meta.at("thresholds").at("roc").at("threshold").get<double>();
     // Models from before test-time voting have no "inference" key: a single pass.

@@ -228,6 +228,44 @@ ScanEval evaluate_scan(SegmentationNet& net, const ModelSpec& spec, const ScanDa
   return r;
 }
 
+// What makes a resumed run the same run: the network and every setting that shapes the steps.
+// Epochs, patience, the device and the votes of the final threshold choice may change between
+// sessions (a longer or shorter run, another machine, thresholds on averaged scores).
+nlohmann::json run_settings(const TrainOptions& o) {
+  return {{"architecture", to_json(o.model)}, {"points", o.points},   {"batch", o.batch},
+          {"samples_per_scan", o.samples_per_scan}, {"lr", o.lr},     {"weight_decay", o.weight_decay},
+          {"seed", o.seed},     {"rotate", o.rotate}, {"jitter", o.jitter}};
+}
+
+// A resumed run whose options differ from the interrupted one would train another network or
+// another schedule on its weights without a word; refuse it, naming the first setting that differs.
+void check_same_run(const nlohmann::json& saved, const TrainOptions& o, const fs::path& out_dir) {
+  const nlohmann::json now = run_settings(o);
+  for (const auto& [key, value] : now.items()) {
+    if (!saved.contains(key) || saved[key] == value) continue;
+    const std::string what = key == "architecture" ? "another architecture (--model, --features, --radius-scale, --voxel, --small, --block)"
+                                                   : key + " " + saved[key].dump() + ", not " + value.dump();
+    throw InputError("--resume: " + out_dir.filename().string() + " was started with " + what);
+  }
+}
+
+// The state of the unfinished run in out_dir, checked against `o` (check_resumable).
+nlohmann::json resumable_state(const TrainOptions& o, const fs::path& out_dir) {
+  const fs::path state_path = out_dir / "train_state.json";
+  if (!fs::exists(state_path) || !fs::exists(out_dir / "checkpoint.pt") || !fs::exists(out_dir / "optimizer.pt"))
+    throw InputError("--resume: " + out_dir.filename().string() + " has no unfinished training to resume");
+  nlohmann::json state;
+  try {
+    std::ifstream in(state_path);
+    state = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(state_path.filename().string() + ": malformed training state: " + e.what());
+  }
+  // States written before the settings were recorded carry none: nothing to compare.
+  if (state.contains("settings")) check_same_run(state["settings"], o, out_dir);
+  return state;
+}
+
 std::vector<std::uint8_t> threshold_scores(const std::vector<float>& s, double t) {
   std::vector<std::uint8_t> pred(s.size());
   for (std::size_t i = 0; i < s.size(); ++i) pred[i] = s[i] >= t ? 1 : 0;
@@ -235,6 +273,8 @@ std::vector<std::uint8_t> threshold_scores(const std::vector<float>& s, double t
 }
 
 }  // namespace
+
+void check_resumable(const TrainOptions& options, const fs::path& out_dir) { resumable_state(options, out_dir); }
 
 TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<ScanData>& val,
                          const TrainOptions& opt, const fs::path& out_dir, const TrainCallbacks& cb) {
@@ -262,12 +302,8 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
                  state_path = out_dir / "train_state.json", best_path = out_dir / "model.pt";
   if (!opt.init_weights.empty() && !opt.resume) load_weights(*net, opt.init_weights, device);
   if (opt.resume) {
-    if (!fs::exists(state_path) || !fs::exists(ckpt) || !fs::exists(optim_ckpt))
-      throw InputError("--resume: " + out_dir.filename().string() + " has no unfinished training to resume");
-    nlohmann::json state;
+    const nlohmann::json state = resumable_state(opt, out_dir);
     try {
-      std::ifstream in(state_path);
-      state = nlohmann::json::parse(in);
       plateau.load_state(state.at("plateau"));
       stop.load_state(state.at("early_stopping"));
       logs = logs_from_json(state.at("epochs"));
@@ -330,7 +366,8 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
     write_epochs_csv(out_dir / "epochs.csv", logs);
     save_weights(*net, ckpt);
     save_optimizer(optim, optim_ckpt);
-    const nlohmann::json state{{"plateau", plateau.state()}, {"early_stopping", stop.state()}, {"epochs", logs_to_json(logs)}};
+    const nlohmann::json state{{"plateau", plateau.state()}, {"early_stopping", stop.state()}, {"epochs", logs_to_json(logs)},
+                               {"settings", run_settings(opt)}};
     write_file_atomically(state_path, [&](std::ostream& out) { out << state.dump(2) << '\n'; });
     if (cb.on_epoch) cb.on_epoch(log);
   }

@@ -220,8 +220,10 @@ PY
   grep -q "fine-tuned from ft (.*; ft was fine-tuned from m (" "$dir/ft2/MODEL_CARD.md" ||
     { echo "FAIL init chain: model card does not name both"; fail=1; }
 fi
-# A fine-tuning run killed after its first checkpoint and resumed (without --init) still records
-# its base, and leaves no fine_tuning.json behind.
+# A fine-tuning run killed after its first checkpoint and resumed (without --init, and without
+# the --points it was started with) continues the same network on the same sample size, still
+# records its base, and leaves no run.json behind. A resumed run refuses options that would change
+# its network or its steps.
 "$T" train --model pointnet --data "$dir/data" --out "$dir/ftk" --epochs 500 --points 128 --val-split 0.34 \
   --init "$dir/m" >/dev/null 2>&1 &
 pid=$!
@@ -231,16 +233,24 @@ for _ in $(seq 1 600); do
 done
 kill -9 "$pid" 2>/dev/null
 wait "$pid" 2>/dev/null
-if ! "$T" train --model pointnet --data "$dir/data" --out "$dir/ftk" --epochs 2 --points 128 --val-split 0.34 \
+expect_fail resume-points "--points: not with --resume" train --model pointnet --data "$dir/data" --out "$dir/ftk" \
+  --epochs 2 --points 64 --val-split 0.34 --resume
+expect_fail resume-batch "was started with batch 4, not 2" train --model pointnet --data "$dir/data" --out "$dir/ftk" \
+  --epochs 2 --batch 2 --val-split 0.34 --resume
+expect_fail resume-model "holds a pointnet (VC) run, not pointnet2" train --model pointnet2 --data "$dir/data" \
+  --out "$dir/ftk" --epochs 2 --val-split 0.34 --resume
+if ! "$T" train --model pointnet --data "$dir/data" --out "$dir/ftk" --epochs 2 --val-split 0.34 \
     --resume >"$dir/out" 2>"$dir/err"; then
   echo "FAIL init resume: $(head -3 "$dir/err")"
   fail=1
 else
   $py - "$dir/ftk/model.json" <<'PY' || fail=1
 import json, sys
-assert json.load(open(sys.argv[1]))["training"]["initialized_from"]["model"] == "m"
+m = json.load(open(sys.argv[1]))
+assert m["training"]["initialized_from"]["model"] == "m", m["training"]
+assert m["input"]["points"] == 128, m["input"]  # the run's own, not the default 8192
 PY
-  [ ! -e "$dir/ftk/fine_tuning.json" ] || { echo "FAIL init resume: fine_tuning.json left behind"; fail=1; }
+  [ ! -e "$dir/ftk/run.json" ] || { echo "FAIL init resume: run.json left behind"; fail=1; }
 fi
 expect_fail init-features "--init" train --model pointnet --features VN --data "$dir/data" --out "$dir/x" --init "$dir/m"
 expect_fail init-model "--init" train --model pointnet2 --data "$dir/data" --out "$dir/x" --init "$dir/m"

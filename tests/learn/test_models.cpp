@@ -580,8 +580,18 @@ TEST(Training, ResumeContinuesFromTheCheckpointLikeAnUninterruptedRun) {
   EXPECT_THROW(train_model(train, val, o, b, stop), std::runtime_error);
   EXPECT_TRUE(fs::exists(b / "checkpoint.pt"));
   o.resume = true;
-  const TrainSummary resumed = train_model(train, val, o, b);
-  ASSERT_EQ(resumed.epochs.size(), 2u);
+  // Resumed with another sample size or batch, the run would continue other training on these
+  // weights (a PointNet's shapes depend on neither): refused, the state left as it was.
+  TrainOptions other = o;
+  other.points = 151;
+  EXPECT_THROW(train_model(train, val, other, b), InputError);
+  other = o;
+  other.batch = 2;
+  EXPECT_THROW(train_model(train, val, other, b), InputError);
+  other = o;
+  other.epochs = 3;  // a longer run is the same run
+  const TrainSummary resumed = train_model(train, val, other, b);
+  ASSERT_EQ(resumed.epochs.size(), 3u);
   EXPECT_NEAR(resumed.epochs[1].val_loss, full.epochs[1].val_loss, 1e-5);
   EXPECT_THROW(train_model(train, val, o, b), InputError) << "nothing left to resume";
   fs::remove_all(a);

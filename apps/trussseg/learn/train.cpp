@@ -144,19 +144,29 @@ void run_train(const TrainRequest& a) {
     return;
   }
   if (a.out.empty()) throw InputError("--out: required (the model directory to write)");
-  if (opt.resume && !fs::exists(fs::path(a.out) / "train_state.json"))
-    throw InputError("--resume: " + a.out + " has no unfinished training to resume");
-  // A fine-tuning run records its base beside its checkpoints, so that a resumed run (which takes
-  // no --init) still describes itself as fine-tuned; removed with them when the model is written.
-  const fs::path fine_tuning_path = fs::path(a.out) / "fine_tuning.json";
-  if (opt.resume && fs::exists(fine_tuning_path)) {
-    std::ifstream in(fine_tuning_path);
+  // A run records beside its checkpoints what its options alone cannot rebuild: the network and its
+  // input (a fine-tuned network is its base's, not the defaults'), the normals and the base, so that
+  // `--resume` (which takes no --init) continues the same network on the same features and the
+  // model still describes itself as fine-tuned; removed with the checkpoints when the model is written.
+  const fs::path run_path = fs::path(a.out) / "run.json";
+  if (opt.resume && fs::exists(run_path)) {
+    if (!a.shape_option_given.empty())
+      throw InputError(a.shape_option_given + ": not with --resume (a resumed run keeps its own: " + run_path.string() + ")");
     try {
-      initialized_from = nlohmann::json::parse(in);
+      std::ifstream in(run_path);
+      const nlohmann::json run = nlohmann::json::parse(in);
+      opt.model = learn::model_spec_from_json(run.at("architecture"), run_path.string());
+      opt.points = run.at("points").get<int>();
+      normals = learn::normals_from_json(run.at("normals"));
+      initialized_from = run.value("initialized_from", nlohmann::json());
     } catch (const nlohmann::json::exception& e) {
-      throw InputError(fine_tuning_path.string() + ": malformed: " + e.what());
+      throw InputError(run_path.string() + ": malformed: " + e.what());
     }
+    if (opt.model.kind() != a.model || !(opt.model.features == features))
+      throw InputError("--resume: " + a.out + " holds a " + opt.model.kind() + " (" + learn::to_string(opt.model.features) +
+                       ") run, not " + a.model + " (" + learn::to_string(features) + ")");
   }
+  if (opt.resume) learn::check_resumable(opt, a.out);  // before the slow loading
   std::vector<fs::path> files = list_pcd_files(a.data);
   if (a.max_scans > 0 && files.size() > a.max_scans) files.resize(a.max_scans);
   if (files.size() < 2) throw InputError("--data " + a.data + ": needs at least 2 scans (training and validation)");
@@ -190,9 +200,12 @@ void run_train(const TrainRequest& a) {
     std::fprintf(stderr, "%sepoch %d/%d: train loss %.4f, val loss %.4f, val IoU %.2f %%, lr %.1e, %.1f s\n",
                  tty ? "\r\033[K" : "", e.epoch, epochs, e.train_loss, e.val_loss, 100 * e.val_iou, e.lr, e.seconds);
   };
-  if (!opt.resume && !initialized_from.is_null()) {
+  if (!opt.resume) {
+    nlohmann::json run{{"architecture", learn::to_json(opt.model)}, {"points", opt.points},
+                       {"normals", learn::normals_to_json(normals)}};
+    if (!initialized_from.is_null()) run["initialized_from"] = initialized_from;
     fs::create_directories(a.out);
-    write_file_atomically(fine_tuning_path, [&](std::ostream& o) { o << initialized_from.dump(2) << '\n'; });
+    write_file_atomically(run_path, [&](std::ostream& o) { o << run.dump(2) << '\n'; });
   }
   const learn::TrainSummary s = learn::train_model(train, val, opt, a.out, cb);
 
@@ -212,7 +225,7 @@ void run_train(const TrainRequest& a) {
   if (!initialized_from.is_null()) meta["training"]["initialized_from"] = initialized_from;
   meta["program"] = std::string("trussseg ") + kVersion;
   learn::write_model_dir(a.out, meta);
-  fs::remove(fine_tuning_path);
+  fs::remove(run_path);
   std::printf("train: %s: best epoch %d of %zu, val IoU %.2f %% (PR threshold %.4f), %.2f %% (ROC threshold %.4f), %.0f s\n",
               a.out.c_str(), s.best_epoch, s.epochs.size(), 100 * s.val_at_pr.iou, s.pr.threshold,
               100 * s.val_at_roc.iou, s.roc.threshold, s.seconds);

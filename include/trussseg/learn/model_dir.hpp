@@ -31,6 +31,11 @@ void save_weights(torch::nn::Module& module, const std::filesystem::path& path);
 /// Throws InputError naming the file if it is missing or does not match the module.
 void load_weights(torch::nn::Module& module, const std::filesystem::path& path, const torch::Device& device);
 
+/// The normals settings a model was trained with, as model.json's input.normals holds them (the
+/// fields that change a scan's features). normals_from_json throws nlohmann::json's exceptions.
+nlohmann::json normals_to_json(const NormalsConfig& normals);
+NormalsConfig normals_from_json(const nlohmann::json& j);
+
 /// model.json + MODEL_CARD.md; model.pt is already there (train_model wrote it).
 void write_model_dir(const std::filesystem::path& dir, const nlohmann::json& meta);
 /// The description written by write_model_dir for a finished training.

@@ -52,6 +52,13 @@ std::pair<std::vector<std::size_t>, std::vector<std::size_t>> split_dataset(std:
 /// nothing. Table 4's training latency.
 std::vector<double> time_train_steps(const std::vector<ScanData>& train, const TrainOptions& options, int steps);
 
+/// The unfinished training in out_dir that train_model with options.resume continues: throws
+/// InputError naming the directory when there is none, when its state is malformed, or when
+/// `options` differ from the interrupted run's in anything that shapes the network or its steps
+/// (architecture, points, batch, samples per scan, learning rate, weight decay, seed, augmentation);
+/// epochs, patience, the device and the final votes may change. Cheap: call it before loading the data.
+void check_resumable(const TrainOptions& options, const std::filesystem::path& out_dir);
+
 /// Trains into out_dir: checkpoint.pt + train_state.json after every epoch (atomically; removed when
 /// training completes), best weights in model.pt, epochs.csv. Writes no model.json: the caller adds
 /// the description it knows (data, command) with write_model_dir().
