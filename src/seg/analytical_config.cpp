@@ -221,7 +221,8 @@ void validate(const AnalyticalConfig& c) {
   if (!(c.mixed_pixels.range_step >= 0 && c.mixed_pixels.range_step <= 1)) fail("mixed_range_step", "must be in [0, 1]");
   if (!(c.mixed_pixels.flat_ratio >= 0 && c.mixed_pixels.flat_ratio <= 1)) fail("mixed_flat_ratio", "must be in [0, 1]");
   positive(c.mixed_pixels.max_gap, "mixed_max_gap");
-  if (c.range_smoothing.window < 0 || c.range_smoothing.window > 8) fail("smooth_window", "must be in [0, 8] (0 = off)");
+  if (c.range_smoothing.window < 0 || c.range_smoothing.window > RangeSmoothingConfig::kMaxWindow)
+    fail("smooth_window", "must be in [0, " + std::to_string(RangeSmoothingConfig::kMaxWindow) + "] (0 = off)");
   factor(c.range_smoothing.tolerance, "smooth_tolerance");
   factor(c.range_smoothing.range_tolerance, "smooth_range_tolerance");
 }

@@ -17,8 +17,9 @@ std::vector<Eigen::Vector3f> smooth_ranges(std::span<const Eigen::Vector3f> poin
                      std::to_string(width) + " x " + std::to_string(height) + " range image");
   if (!excluded.empty() && excluded.size() != points.size())
     throw InputError("range smoothing: mask size differs from the point count");
-  if (config.window < 0 || config.window > 8)
-    throw InputError("range smoothing: window must be in [0, 8], got " + std::to_string(config.window));
+  if (config.window < 0 || config.window > RangeSmoothingConfig::kMaxWindow)
+    throw InputError("range smoothing: window must be in [0, " + std::to_string(RangeSmoothingConfig::kMaxWindow) +
+                     "], got " + std::to_string(config.window));
   if (row_step < 1) throw InputError("range smoothing: row_step must be >= 1, got " + std::to_string(row_step));
   std::vector<Eigen::Vector3f> out(points.begin(), points.end());
   const int pad = config.window;

@@ -20,8 +20,10 @@
 namespace trussseg {
 
 struct RangeSmoothingConfig {
+  /// The largest window accepted (a 17 x 17 window's 144 pairs: far beyond any bar face).
+  static constexpr int kMaxWindow = 8;
   /// Half-size of the pixel window whose symmetric pairs are averaged (2: the 5 x 5 window's
-  /// twelve pairs; 0: off).
+  /// twelve pairs; 0: off; at most kMaxWindow).
   int window = 2;
   /// A pair joins the mean when its second difference |r(a) + r(b) - 2 r| is below tolerance +
   /// range_tolerance x r (m). Noise of sigma gives a second difference of sigma x sqrt(6) (3.7 cm
