@@ -4,13 +4,13 @@ file(GLOB TRUSSSEG_BENCH_SOURCES CONFIGURE_DEPENDS *.cpp)
 foreach(src ${TRUSSSEG_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   # bench_sparse_conv measures the sparse convolution engine of the learning library, bench_ptv3
-  # Point Transformer V3.
-  if(name MATCHES "^bench_(sparse_conv|ptv3)$" AND NOT TRUSSSEG_HAVE_TORCH)
+  # Point Transformer V3, bench_learned_runtime the learned methods' allocator and precision.
+  if(name MATCHES "^bench_(sparse_conv|ptv3|learned_runtime)$" AND NOT TRUSSSEG_HAVE_TORCH)
     continue()
   endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE trussseg_all)
-  if(name MATCHES "^bench_(sparse_conv|ptv3)$")
+  if(name MATCHES "^bench_(sparse_conv|ptv3|learned_runtime)$")
     target_link_libraries(${name} PRIVATE trussseg_learn)
   endif()
   if(benchmark_FOUND)

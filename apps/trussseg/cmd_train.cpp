@@ -20,6 +20,10 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--epochs", args->opt.epochs, "maximum epochs (early stopping after 10 without improvement)")
       ->capture_default_str();
   cmd->add_option("--batch", args->opt.batch, "scans per optimiser step")->capture_default_str();
+  cmd->add_option("--bn-scans", args->opt.batchnorm_scans,
+                  "minkunet34c, ptv3: before each validation, recompute the BatchNorm statistics over this many whole "
+                  "training scans with the current weights (0 = the training steps' running averages)")
+      ->capture_default_str();
   cmd->add_option("--samples-per-scan", args->opt.samples_per_scan,
                   "training samples (blocks with --block, else point samples) drawn from each scan per epoch")
       ->check(CLI::Range(1, 1000))
@@ -51,6 +55,10 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--normals-k", args->normals_k, "neighbours for normals and curvature")->capture_default_str();
   cmd->add_option("--max-scans", args->max_scans, "use only the first N scans of --data (0 = all)")->capture_default_str();
   cmd->add_option("--device", args->opt.device, "cpu | cuda | cuda:N")->capture_default_str();
+  cmd->add_option("--precision", args->opt.precision,
+                  "fp32 | bf16 matrix products (bf16: fp32 master weights, statistics, loss and accumulation); "
+                  "recorded as the model's default at inference")
+      ->capture_default_str();
   cmd->add_option("--threads", args->threads, "libtorch threads (0 = one per core)")->capture_default_str();
   cmd->add_option("--seed", args->opt.seed, "seed of weights, split, sampling and augmentation")->capture_default_str();
   cmd->add_flag("--resume", args->opt.resume,

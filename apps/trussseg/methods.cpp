@@ -22,6 +22,9 @@ void add_method_options(CLI::App& cmd, MethodOptions& o) {
                  "comma-separated (pr,roc), scored from one inference pass")
       ->capture_default_str();
   cmd.add_option("--device", o.learned.device, "learned inference device: cpu or cuda[:N]")->capture_default_str();
+  cmd.add_option("--precision", o.learned.precision,
+                 "learned: fp32 or bf16 matrix products (bf16: fp32 accumulation, weights and statistics; default: the "
+                 "model's own, inference.precision in model.json)");
   cmd.add_option("--points", o.learned.points,
                  "learned: samples encoded per scan (default: the model's training count); more resolve thin bars "
                  "better and cost latency");
@@ -53,6 +56,7 @@ CloudSegmenter make_segmenter(const MethodOptions& o) {
   }
   if (!o.learned.model_dir.empty()) throw InputError("--model: only for --method learned");
   if (o.learned.points != 0) throw InputError("--points: only for --method learned");
+  if (!o.learned.precision.empty()) throw InputError("--precision: only for --method learned");
   auto segmenter = std::make_shared<AnalyticalSegmenter>(analytical_config(o));
   return [segmenter](const PointCloud& cloud) {
     const auto points = cloud.positions();
@@ -88,7 +92,8 @@ std::vector<std::string> evaluate_thresholds(MethodOptions& o) {
 std::string method_variant(const MethodOptions& o) {
   if (o.method == "learned")
     return "learned/" + o.learned.model_dir + (o.learned.points > 0 ? ":points=" + std::to_string(o.learned.points) : "") +
-           (o.learned.votes > 0 ? ":votes=" + std::to_string(o.learned.votes) : "");
+           (o.learned.votes > 0 ? ":votes=" + std::to_string(o.learned.votes) : "") +
+           (o.learned.precision.empty() ? "" : ":precision=" + o.learned.precision);
   if (!o.config.empty()) return "analytical/" + o.config + (o.mode.empty() ? "" : ":" + o.mode);
   return "analytical/" + (o.mode.empty() ? std::string("improved") : o.mode);
 }

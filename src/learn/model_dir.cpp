@@ -111,10 +111,11 @@ nlohmann::json describe_model(const ModelSpec& spec, const TrainOptions& o, cons
         {"scheduler", {{"name", "ReduceLROnPlateau"}, {"factor", o.plateau.factor}, {"patience", o.plateau.patience},
                        {"threshold", o.plateau.threshold}, {"threshold_mode", "rel"}}},
         {"early_stopping_patience", o.early_stop},
+        {"batchnorm_recomputed_over_scans", spec.voxel_input() ? o.batchnorm_scans : 0},
         {"augmentation", {{"yaw_rotation", o.rotate}, {"jitter_sigma_m", o.jitter}}},
-        {"device", o.device}, {"seconds", total_seconds}, {"history", epochs}}},
+        {"device", o.device}, {"precision", o.precision}, {"seconds", total_seconds}, {"history", epochs}}},
       {"data", data},
-      {"inference", {{"votes", o.votes}}},
+      {"inference", {{"votes", o.votes}, {"precision", o.precision}}},
       {"thresholds",
        {{"pr", {{"threshold", s.pr.threshold}, {"f1", s.pr.value}}},
         {"roc", {{"threshold", s.roc.threshold}, {"gmean", s.roc.value}}}}},
@@ -185,8 +186,13 @@ std::string model_card(const nlohmann::json& m) {
     << ", ReduceLROnPlateau (0.1, patience 3), early stopping after " << t["early_stopping_patience"].get<int>() << "\n"
     << "- augmentation: yaw rotation " << (t["augmentation"]["yaw_rotation"].get<bool>() ? "on" : "off")
     << ", jitter sigma " << t["augmentation"]["jitter_sigma_m"].get<double>() << " m\n"
+    << (t.value("batchnorm_recomputed_over_scans", 0) > 0
+            ? "- BatchNorm statistics recomputed over " + std::to_string(t["batchnorm_recomputed_over_scans"].get<int>()) +
+                  " whole training scans before each validation (the saved model's statistics)\n"
+            : std::string())
     << fine_tuning_line(t)
     << "- seed " << t["seed"].get<std::uint64_t>() << ", device " << t["device"].get<std::string>() << ", "
+    << t.value("precision", std::string("fp32")) << " products, "
     << int(t["seconds"].get<double>()) << " s of training\n\n"
     << "## Validation (held-out training-distribution scans, mean over scans)\n\n"
     << "| threshold rule | threshold | precision | recall | F1 | IoU |\n|---|---|---|---|---|---|\n";
@@ -238,6 +244,12 @@ LoadedModel load_model_dir(const fs::path& dir, const torch::Device& device, int
     // Models from before test-time voting have no "inference" key: a single pass.
     if (m.meta.contains("inference")) m.votes = m.meta["inference"].value("votes", 1);
     if (m.votes < 1) throw InputError(json_path.string() + ": inference.votes must be >= 1");
+    // Models from before the bf16 products were computed in fp32.
+    if (m.meta.contains("inference")) {
+      const std::string p = m.meta["inference"].value("precision", std::string("fp32"));
+      if (p != "fp32" && p != "bf16") throw InputError(json_path.string() + ": inference.precision must be fp32 or bf16");
+      m.precision = parse_precision(p);
+    }
   } catch (const nlohmann::json::exception& e) {
     throw InputError(json_path.string() + ": malformed model description: " + e.what());
   }

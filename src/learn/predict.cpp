@@ -15,7 +15,8 @@ namespace {
 
 /// Structure probabilities of a batch's query points, on the CPU, in query order.
 torch::Tensor probabilities(SegmentationNet& net, const BatchBuilder& builder, const torch::Device& device) {
-  return torch::sigmoid(net.forward(builder.batch().to(device))).to(torch::kCPU).contiguous();
+  // Logits in fp32 whatever the products' precision (bf16 autocast returns a linear head's in bf16).
+  return torch::sigmoid(net.forward(builder.batch().to(device)).to(torch::kFloat32)).to(torch::kCPU).contiguous();
 }
 
 /// Block-wise inference: every block of tile_blocks() encodes a sample of its members and scores

@@ -13,11 +13,13 @@
 
 #include "trussseg/core/error.hpp"
 #include "trussseg/io/atomic_file.hpp"
+#include "trussseg/learn/batchnorm_stats.hpp"
 #include "trussseg/learn/blocks.hpp"
 #include "trussseg/learn/device.hpp"
 #include "trussseg/learn/input.hpp"
 #include "trussseg/learn/lovasz.hpp"
 #include "trussseg/learn/model_dir.hpp"
+#include "trussseg/learn/precision.hpp"
 #include "trussseg/learn/ptv3.hpp"
 
 namespace trussseg::learn {
@@ -147,8 +149,13 @@ void add_training_sample(BatchBuilder& builder, const ScanData& scan, const Trai
 /// Forward, loss, backward and update of one batch; returns the loss. The loss is BCE (paper
 /// §6.1.2), plus Lovász-softmax for PTv3 as Pointcept trains it (`lovasz`).
 double optimiser_step(SegmentationNet& model, torch::optim::Optimizer& optim, const BatchBuilder& builder,
-                      const torch::Device& device, bool lovasz) {
-  const torch::Tensor logits = model.forward(builder.batch().to(device));
+                      const torch::Device& device, bool lovasz, Precision precision) {
+  torch::Tensor logits;
+  {
+    // The forward pass in the chosen precision; autograd runs the backward in the types it recorded.
+    const PrecisionScope scope(precision);
+    logits = model.forward(builder.batch().to(device)).to(torch::kFloat32);
+  }
   const torch::Tensor truth = builder.truth().to(device);
   torch::Tensor loss = torch::binary_cross_entropy_with_logits(logits, truth);
   if (lovasz) {
@@ -184,6 +191,7 @@ void check_training_input(const std::vector<ScanData>& train, const std::vector<
 
 std::vector<double> time_train_steps(const std::vector<ScanData>& train, const TrainOptions& opt, int steps) {
   check_training_input(train, nullptr, opt, &steps);
+  const Precision precision = parse_precision(opt.precision);
   const torch::Device device = parse_device(opt.device);
   torch::manual_seed(opt.seed);
   auto net = make_model(opt.model);
@@ -200,7 +208,7 @@ std::vector<double> time_train_steps(const std::vector<ScanData>& train, const T
     const auto t0 = std::chrono::steady_clock::now();
     BatchBuilder builder(opt.model.features, net->centred_input());
     for (int k = 0; k < opt.batch; ++k) add_training_sample(builder, train[next++ % train.size()], opt, rng);
-    const double l = optimiser_step(*net, optim, builder, device, net_optim.transformer != nullptr);
+    const double l = optimiser_step(*net, optim, builder, device, net_optim.transformer != nullptr, precision);
     if (!std::isfinite(l)) throw std::runtime_error("training diverged (non-finite loss) in a timed step");
     if (step > 0) seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
@@ -216,9 +224,12 @@ struct ScanEval {
 };
 
 ScanEval evaluate_scan(SegmentationNet& net, const ModelSpec& spec, const ScanData& scan, int points,
-                       const torch::Device& device, std::uint64_t seed, int votes = 1) {
+                       const torch::Device& device, Precision precision, std::uint64_t seed, int votes = 1) {
   ScanEval r;
-  r.score = predict_scan(net, spec, scan, points, device, seed, votes);
+  {
+    const PrecisionScope scope(precision);
+    r.score = predict_scan(net, spec, scan, points, device, seed, votes);
+  }
   double loss = 0;
   for (std::int64_t i : scan.valid) {
     const double p = std::clamp(double(r.score[std::size_t(i)]), 1e-7, 1 - 1e-7);
@@ -283,7 +294,9 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
   if (opt.votes < 1) throw InputError("--votes: must be at least 1");
   if (opt.samples_per_scan < 1) throw InputError("--samples-per-scan: must be at least 1");
   if (opt.epochs < 1) throw InputError("--epochs: must be at least 1");
+  if (opt.batchnorm_scans < 0) throw InputError("--bn-scans: must be >= 0");
   if (!(opt.lr > 0)) throw InputError("--lr: must be positive");
+  const Precision precision = parse_precision(opt.precision);
   const torch::Device device = parse_device(opt.device);
   fs::create_directories(out_dir);
 
@@ -340,17 +353,18 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
         add_training_sample(builder, train[order[k]], opt, rng);
       if (transformer)
         set_one_cycle(*ptv3_optim.optim, ptv3_optim.peak, one_cycle, std::int64_t(epoch - 1) * std::int64_t(steps) + std::int64_t(step));
-      const double l = optimiser_step(model, optim, builder, device, transformer != nullptr);
+      const double l = optimiser_step(model, optim, builder, device, transformer != nullptr, precision);
       if (!std::isfinite(l)) throw std::runtime_error("training diverged (non-finite loss) in epoch " + std::to_string(epoch));
       loss_sum += l;
       ++loss_count;
       if (cb.on_step) cb.on_step(epoch, int(step + 1), int(steps), loss_sum / double(loss_count));
     }
 
+    if (opt.model.voxel_input()) recompute_batchnorm_stats(model, opt.model, train, opt.batchnorm_scans, device, precision);
     net->eval();
     double val_loss = 0, val_iou = 0;
     for (std::size_t v = 0; v < val.size(); ++v) {
-      const ScanEval e = evaluate_scan(model, opt.model, val[v], opt.points, device, opt.seed + v);
+      const ScanEval e = evaluate_scan(model, opt.model, val[v], opt.points, device, precision, opt.seed + v);
       val_loss += e.loss;
       val_iou += metrics(confusion(val[v].truth, threshold_scores(e.score, 0.5))).iou;
     }
@@ -384,7 +398,7 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
   std::vector<float> pooled_scores;
   std::vector<std::int8_t> pooled_truth;
   for (std::size_t v = 0; v < val.size(); ++v) {
-    scores[v] = evaluate_scan(model, opt.model, val[v], opt.points, device, opt.seed + v, opt.votes).score;
+    scores[v] = evaluate_scan(model, opt.model, val[v], opt.points, device, precision, opt.seed + v, opt.votes).score;
     for (std::int64_t i : val[v].valid) {
       pooled_scores.push_back(scores[v][std::size_t(i)]);
       pooled_truth.push_back(val[v].truth[std::size_t(i)]);

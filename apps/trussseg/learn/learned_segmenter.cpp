@@ -10,6 +10,7 @@
 #include "trussseg/core/error.hpp"
 #include "trussseg/learn/device.hpp"
 #include "trussseg/learn/model_dir.hpp"
+#include "trussseg/learn/precision.hpp"
 
 namespace trussseg::cli {
 
@@ -41,10 +42,14 @@ CloudSegmenter make_learned_segmenter(const LearnedOptions& options) {
   std::vector<double> more;
   for (const auto& name : options.more_thresholds) more.push_back(resolve_threshold(name, *model));
   const int votes = options.votes > 0 ? options.votes : model->votes;
-  return [model, threshold, more, votes](const PointCloud& cloud) {
+  const learn::Precision precision = options.precision.empty() ? model->precision : learn::parse_precision(options.precision);
+  return [model, threshold, more, votes, precision](const PointCloud& cloud) {
     CloudDecision d;
     const learn::ScanData scan = learn::prepare_scan(cloud, model->normals, "", "cloud");
-    d.score = learn::predict_scan(*model->net, model->spec, scan, model->points, model->device, 0, votes);
+    {
+      const learn::PrecisionScope scope(precision);
+      d.score = learn::predict_scan(*model->net, model->spec, scan, model->points, model->device, 0, votes);
+    }
     const auto decide = [&](double t) {
       std::vector<std::uint8_t> pred(d.score.size());
       for (std::size_t i = 0; i < d.score.size(); ++i) pred[i] = is_valid(scan.xyz[i]) && d.score[i] >= t;

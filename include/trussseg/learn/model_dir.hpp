@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "trussseg/learn/model.hpp"
+#include "trussseg/learn/precision.hpp"
 #include "trussseg/learn/trainer.hpp"
 #include "trussseg/seg/normals.hpp"
 
@@ -21,6 +22,7 @@ struct LoadedModel {
   NormalsConfig normals;
   double threshold_pr = 0.5, threshold_roc = 0.5;
   int votes = 1;  ///< inference.votes: passes predict_scan averages by default (thresholds were chosen so)
+  Precision precision = Precision::fp32;  ///< inference.precision: the products' default precision
   nlohmann::json meta;  ///< the whole model.json
   std::shared_ptr<SegmentationNet> net;  ///< in eval mode, on `device`
   torch::Device device{torch::kCPU};

@@ -25,7 +25,14 @@ struct TrainSettings {
   /// per-epoch validation loss stays a single pass.
   int votes = 1;
   int early_stop = 10;        ///< epochs without validation-loss improvement (paper)
+  /// Voxel networks (MinkUNet34C, PTv3): before every validation, the BatchNorm statistics are
+  /// recomputed over this many whole training scans with the epoch's final weights
+  /// (learn/batchnorm_stats.hpp); 0 keeps the running averages of the training steps.
+  int batchnorm_scans = 8;
   std::string device = "cpu";
+  /// "fp32" or "bf16" matrix products (learn/precision.hpp) in training and its validation passes;
+  /// recorded in model.json as the model's default at inference.
+  std::string precision = "fp32";
   bool resume = false;        ///< continue from out_dir/checkpoint.pt
   /// Weights to start from instead of a random initialisation (fine-tuning: a trained model's
   /// model.pt, same architecture). Optimiser, schedule and epochs start afresh. Empty: random.

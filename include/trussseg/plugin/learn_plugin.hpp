@@ -39,7 +39,7 @@ struct TrainRequest {
   learn::TrainSettings opt;
 };
 
-inline constexpr int kLearnPluginVersion = 7;
+inline constexpr int kLearnPluginVersion = 8;
 
 /// What the plugin's entry point returns. Both functions throw InputError on bad input.
 struct LearnPlugin {

@@ -30,6 +30,7 @@ struct LearnedOptions {
   std::string device = "cpu";
   int points = 0;  ///< samples encoded per scan; 0 = the model's own (see learn::load_model_dir)
   int votes = 0;   ///< passes averaged per scan (learn::predict_scan); 0 = the model's own (inference.votes)
+  std::string precision;  ///< "fp32" or "bf16" products (learn/precision.hpp); empty = the model's own
 };
 
 }  // namespace trussseg::plugin

@@ -5,6 +5,8 @@
 
 #include <cmath>
 
+#include "trussseg/learn/precision.hpp"
+
 namespace trussseg::learn::sparse {
 
 namespace {
@@ -25,7 +27,7 @@ void gather_rows(const Tensor& src, const Tensor& rows, Tensor& dst) {
     return;
   }
   const std::int64_t* idx = rows.data_ptr<std::int64_t>();
-  AT_DISPATCH_FLOATING_TYPES(src.scalar_type(), "gather_rows", [&] {
+  AT_DISPATCH_FLOATING_TYPES_AND(at::kBFloat16, src.scalar_type(), "gather_rows", [&] {
     const scalar_t* s = src.data_ptr<scalar_t>();
     scalar_t* d = dst.data_ptr<scalar_t>();
     at::parallel_for(0, n, row_grain(c), [&](std::int64_t b, std::int64_t e) {
@@ -34,29 +36,44 @@ void gather_rows(const Tensor& src, const Tensor& rows, Tensor& dst) {
   });
 }
 
+template <typename Out, typename In>
+void scatter_add_loop(Out* o, const In* s, const std::int64_t* idx, std::int64_t n, std::int64_t c) {
+  at::parallel_for(0, n, row_grain(c), [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t r = b; r < e; ++r) {
+      Out* dst = o + idx[r] * c;
+      const In* src = s + r * c;
+      for (std::int64_t k = 0; k < c; ++k) dst[k] += Out(src[k]);
+    }
+  });
+}
+
 /// out[rows[r]] += values[r] for every r; the rows are distinct (one kernel offset's side of the
-/// pairs), so on the CPU the rows are split between threads without locks.
+/// pairs), so on the CPU the rows are split between threads without locks. `values` may be bf16
+/// products: they are added in out's precision.
 void scatter_add_rows(Tensor& out, const Tensor& rows, const Tensor& values) {
   if (rows.numel() == 0) return;
   if (!out.is_cpu()) {
-    out.index_add_(0, rows, values);
+    out.index_add_(0, rows, values.to(out.scalar_type()));
     return;
   }
   const Tensor v = values.contiguous();
   const std::int64_t n = rows.numel(), c = out.size(1);
   const std::int64_t* idx = rows.data_ptr<std::int64_t>();
   AT_DISPATCH_FLOATING_TYPES(out.scalar_type(), "scatter_add_rows", [&] {
-    scalar_t* o = out.data_ptr<scalar_t>();
-    const scalar_t* s = v.data_ptr<scalar_t>();
-    at::parallel_for(0, n, row_grain(c), [&](std::int64_t b, std::int64_t e) {
-      for (std::int64_t r = b; r < e; ++r) {
-        scalar_t* dst = o + idx[r] * c;
-        const scalar_t* src = s + r * c;
-        for (std::int64_t k = 0; k < c; ++k) dst[k] += src[k];
-      }
-    });
+    if (v.scalar_type() == at::kBFloat16)
+      scatter_add_loop(out.data_ptr<scalar_t>(), v.data_ptr<c10::BFloat16>(), idx, n, c);
+    else
+      scatter_add_loop(out.data_ptr<scalar_t>(), v.data_ptr<scalar_t>(), idx, n, c);
   });
 }
+
+/// The precision the products of a pass run in: the features and weights as they are (fp32), or
+/// bf16 copies of both (precision.hpp); accumulations stay in the features' own type.
+struct Operands {
+  Tensor x, w;
+  Operands(const Tensor& features, const Tensor& weight, bool bf16)
+      : x(bf16 ? features.to(at::kBFloat16) : features), w(bf16 ? weight.to(at::kBFloat16) : weight) {}
+};
 
 /// The rows of offset u on the gather side and the scatter side of a pass.
 struct OffsetRows {
@@ -89,21 +106,25 @@ std::int64_t max_gathered_pairs(const KernelMap& map) {
 // Per offset: gather its input rows into one reused buffer, one matrix product into another, and
 // scatter-add the products; nothing is allocated inside the loop, so the time left beside the
 // products is the memory traffic of the gather and the scatter.
-Tensor forward_pass(const Tensor& x, const Tensor& w, const Plan& plan) {
-  Tensor out = torch::zeros({plan.rows_out(), w.size(2)}, x.options());
+Tensor forward_pass(const Tensor& features, const Tensor& weight, const Plan& plan, bool bf16) {
+  const Operands a(features, weight, bf16);
+  Tensor out = torch::zeros({plan.rows_out(), weight.size(2)}, features.options());
   const std::int64_t most = max_gathered_pairs(plan.map);
-  Tensor gathered = torch::empty({most, x.size(1)}, x.options()), product = torch::empty({most, w.size(2)}, x.options());
+  Tensor gathered = torch::empty({most, a.x.size(1)}, a.x.options()), product = torch::empty({most, a.w.size(2)}, a.x.options());
   for (int u = 0; u < plan.map.volume(); ++u) {
     if (plan.identity(u)) {
-      out.addmm_(x, w[u]);
+      if (bf16)
+        out.add_(at::mm(a.x, a.w[u]));
+      else
+        out.addmm_(a.x, a.w[u]);
       continue;
     }
     const std::int64_t p = plan.map.pairs(u);
     if (p == 0) continue;
     const OffsetRows r = plan.rows(u);
     Tensor g = gathered.narrow(0, 0, p), prod = product.narrow(0, 0, p);
-    gather_rows(x, r.gather, g);
-    at::mm_out(prod, g, w[u]);
+    gather_rows(a.x, r.gather, g);
+    at::mm_out(prod, g, a.w[u]);
     scatter_add_rows(out, r.scatter, prod);
   }
   return out;
@@ -114,15 +135,16 @@ class ConvFunction : public torch::autograd::Function<ConvFunction> {
   // The map's index tensors are saved, not the map: the manager may be gone by the backward pass.
   static Tensor forward(torch::autograd::AutogradContext* ctx, Tensor x, Tensor w, Tensor in, Tensor out,
                         std::vector<std::int64_t> start, std::int64_t identity, std::int64_t in_rows,
-                        std::int64_t out_rows, bool transposed) {
+                        std::int64_t out_rows, bool transposed, bool bf16) {
     ctx->save_for_backward({x, w, in, out});
+    ctx->saved_data["bf16"] = bf16;
     ctx->saved_data["start"] = start;
     ctx->saved_data["identity"] = identity;
     ctx->saved_data["in_rows"] = in_rows;
     ctx->saved_data["out_rows"] = out_rows;
     ctx->saved_data["transposed"] = transposed;
     const KernelMap map = rebuild(w, in, out, std::move(start), identity, in_rows, out_rows);
-    return forward_pass(x, w, Plan{map, transposed});
+    return forward_pass(x, w, Plan{map, transposed}, bf16);
   }
 
   static torch::autograd::variable_list backward(torch::autograd::AutogradContext* ctx,
@@ -133,22 +155,35 @@ class ConvFunction : public torch::autograd::Function<ConvFunction> {
                                   ctx->saved_data["identity"].toInt(), ctx->saved_data["in_rows"].toInt(),
                                   ctx->saved_data["out_rows"].toInt());
     const Plan plan{map, ctx->saved_data["transposed"].toBool()};
-    const Tensor g = grads[0].contiguous();
+    const bool bf16 = ctx->saved_data["bf16"].toBool();
+    const Tensor g_full = grads[0].contiguous();
+    const Operands a(x, w, bf16);
+    const Tensor g = bf16 ? g_full.to(at::kBFloat16) : g_full;
     Tensor gx, gw;
     const bool want_x = ctx->needs_input_grad(0), want_w = ctx->needs_input_grad(1);
     if (want_x) gx = torch::zeros_like(x);
     if (want_w) gw = torch::zeros_like(w);
     const std::int64_t most = max_gathered_pairs(map);
     Tensor gathered_g = torch::empty({most, g.size(1)}, g.options()), gathered_x, product;
-    if (want_w) gathered_x = torch::empty({most, x.size(1)}, x.options());
-    if (want_x) product = torch::empty({most, x.size(1)}, x.options());
+    if (want_w) gathered_x = torch::empty({most, a.x.size(1)}, a.x.options());
+    if (want_x) product = torch::empty({most, a.x.size(1)}, a.x.options());
+    // gw[u] = x_u^T g_u: in bf16 the product comes back in bf16 and is widened into the fp32 gradient.
+    auto weight_grad = [&](int u, const Tensor& xu, const Tensor& gu) {
+      Tensor gwu = gw[u];
+      if (bf16)
+        gwu.copy_(at::mm(xu.t(), gu));
+      else
+        at::mm_out(gwu, xu.t(), gu);
+    };
     for (int u = 0; u < map.volume(); ++u) {
       if (plan.identity(u)) {
-        if (want_w) {
-          Tensor gwu = gw[u];
-          at::mm_out(gwu, x.t(), g);
+        if (want_w) weight_grad(u, a.x, g);
+        if (want_x) {
+          if (bf16)
+            gx.add_(at::mm(g, a.w[u].t()));
+          else
+            gx.addmm_(g, w[u].t());
         }
-        if (want_x) gx.addmm_(g, w[u].t());
         continue;
       }
       const std::int64_t p = map.pairs(u);
@@ -158,17 +193,16 @@ class ConvFunction : public torch::autograd::Function<ConvFunction> {
       gather_rows(g, r.scatter, gu);
       if (want_w) {
         Tensor xu = gathered_x.narrow(0, 0, p);
-        gather_rows(x, r.gather, xu);
-        Tensor gwu = gw[u];
-        at::mm_out(gwu, xu.t(), gu);
+        gather_rows(a.x, r.gather, xu);
+        weight_grad(u, xu, gu);
       }
       if (want_x) {
         Tensor prod = product.narrow(0, 0, p);
-        at::mm_out(prod, gu, w[u].t());
+        at::mm_out(prod, gu, a.w[u].t());
         scatter_add_rows(gx, r.gather, prod);
       }
     }
-    return {gx, gw, Tensor(), Tensor(), Tensor(), Tensor(), Tensor(), Tensor(), Tensor()};
+    return {gx, gw, Tensor(), Tensor(), Tensor(), Tensor(), Tensor(), Tensor(), Tensor(), Tensor()};
   }
 
  private:
@@ -211,11 +245,12 @@ Tensor convolve(const Tensor& features, const Tensor& weight, const KernelMap& m
   if (weight.dim() != 3 || weight.size(0) != map.volume() || weight.size(1) != features.size(1))
     throw std::logic_error("sparse convolution: weight does not match the kernel or the input channels");
   const Tensor x = features.contiguous();
+  const bool bf16 = bf16_products() && x.is_cpu();
   // Inference (or nothing to differentiate) skips the autograd node and the tensors it saves.
-  if (!torch::GradMode::is_enabled() || !(x.requires_grad() || weight.requires_grad())) return forward_pass(x, weight, plan);
+  if (!torch::GradMode::is_enabled() || !(x.requires_grad() || weight.requires_grad())) return forward_pass(x, weight, plan, bf16);
   if (backward == ConvBackward::autograd) return autograd_pass(x, weight, plan);
   return ConvFunction::apply(x, weight, map.in, map.out, map.start, std::int64_t(map.identity_offset), map.in_rows,
-                             map.out_rows, transposed);
+                             map.out_rows, transposed, bf16);
 }
 
 SparseConvImpl::SparseConvImpl(const SparseConvOptions& o) : options_(o) {
@@ -232,7 +267,9 @@ SparseTensor SparseConvImpl::forward(const SparseTensor& x) {
   Tensor f;
   int stride = x.stride;
   if (o.kernel_size == 1 && o.stride == 1) {
-    f = x.feats.mm(weight[0]);  // a linear layer: every site is its own only neighbour
+    // A linear layer: every site is its own only neighbour. Under bf16 autocast the product comes
+    // back in bf16; the features stay in their own type between layers, as convolve returns them.
+    f = x.feats.mm(weight[0]).to(x.feats.scalar_type());
   } else if (!o.transposed) {
     stride = x.stride * o.stride;
     f = convolve(x.feats, weight, x.manager->kernel_map(x.stride, stride, o.kernel_size, o.dilation), false, o.backward);

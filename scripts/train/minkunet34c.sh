@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Trains (or, when interrupted, resumes) the shipped MinkUNet34C: the paper's protocol (BCE, Adam
+# 1e-3, ReduceLROnPlateau 0.1 / patience 3, early stop 10) on 8 m crops of realistic-sensor
+# train-trees scans (seed 9), 0.10 m voxels, batch 4, bf16 products. Rerun the same command after
+# any interruption: the checkpoint in OUT is atomic and `--resume` continues it.
+#
+#   bash scripts/train/minkunet34c.sh [FEATURES=C] [VOXEL=0.1]
+#
+# Environment: BUILD (build), DATA (data/train-trees-s9), OUT (checkpoints/minkunet34c-FEATURES-vVOXEL:
+# keep it outside the repository on a machine that is reused), SCANS (240), EPOCHS (40), THREADS (1).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+features="${1:-C}"
+voxel="${2:-0.1}"
+build="${BUILD:-build}"
+data="${DATA:-data/train-trees-s9}"
+tag="$(echo "$features" | tr '[:upper:]' '[:lower:]')-v$(echo "$voxel" | sed 's/^0\.//; s/0*$//')"
+out="${OUT:-checkpoints/minkunet34c-$tag}"
+scans="${SCANS:-240}"
+
+"$build/trussseg" simulate --scene train-trees --count "$scans" --seed 9 --out "$data" >&2
+resume=()
+if [ -f "$out/train_state.json" ]; then resume=(--resume); fi
+# One libtorch thread and one OpenBLAS thread: on a shared machine a second worker thread spins
+# waiting for its partner and costs more processor time than it saves.
+OPENBLAS_NUM_THREADS=1 exec "$build/trussseg" train --model minkunet34c --features "$features" --voxel "$voxel" \
+  --block 8 --batch 4 --precision bf16 --data "$data" --out "$out" --epochs "${EPOCHS:-40}" --val-split 0.2 \
+  --threads "${THREADS:-1}" --seed 1 "${resume[@]}"
