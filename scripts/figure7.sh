@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Figure 7 of Soler Mora et al. (CMES 2025) by one command: mean IoU of the learned models on the
-# ortho-test and crossed-test structures of an evaluation split (docs/evaluation.md), per model x
+# ortho-test and crossed-test structures of an evaluation split (docs/guide/evaluation.md), per model x
 # feature set x threshold rule (PR = max F1, ROC = max gmean, both chosen on the model's own
 # validation scans), as a Markdown table and an SVG bar chart.
 #
@@ -23,8 +23,8 @@
 # (model, structure, world, rule) under OUTDIR/json; a world is redone (all its rules) when one of
 # its JSONs is missing or older than the model; so a run cut off early gives whole worlds of both
 # structures. A structure's row pools its worlds: mean IoU over all their scans. The table goes to
-# OUTDIR/figure7.md and, for SPLIT=test with the default sensor and votes, to docs/figure7.md
-# (docs/figure7-SPLIT[-SENSOR][-vN].md otherwise), the file the README quotes. The paper's values
+# OUTDIR/figure7.md and, for SPLIT=test with the default sensor and votes, to docs/results/figure7.md
+# (docs/results/figure7-SPLIT[-SENSOR][-vN].md otherwise), the file the README quotes. The paper's values
 # are read from scripts/figure7_paper.csv.
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
@@ -83,12 +83,13 @@ suffix=""
 [ "$per_world" = 0 ] || suffix="$suffix-n$per_world"
 first_world="$(split_dirs "$data" "$split" ortho-test | sed -n 1p)"
 "$py" - "$out" "$here/scripts/figure7_paper.csv" "$stag" "$per_world" "$votes" "$(split_describe "$split")" \
-  "$(split_sensor_name "$first_world")" "$(split_seeds "$split" | tr '\n' ' ')" "$rules" "$here/docs/figure7$suffix.md" \
-  "$split" "${SENSOR:-}" "$models_env" "${RULES:-}" $MODELS <<'PY'
+  "$(split_sensor_name "$first_world")" "$(split_seeds "$split" | tr '\n' ' ')" "$rules" "$here/docs/results/figure7$suffix.md" \
+  "$split" "${SENSOR:-}" "$models_env" "${RULES:-}" "$(git -C "$here" rev-parse --short HEAD 2>/dev/null || echo unknown)" \
+  $MODELS <<'PY'
 import csv, json, os, sys
 (out, paper_csv, stag, per_world, votes, described, sensor, seeds, rules, doc, split, sensor_env, models_env,
- rules_env) = sys.argv[1:15]
-models = sys.argv[15:]
+ rules_env, commit) = sys.argv[1:16]
+models = sys.argv[16:]
 votes, seeds, rules = int(votes), seeds.split(), rules.split()
 vtag = f".v{votes}" if votes else ""
 paper = {}
@@ -129,7 +130,7 @@ env += f"SENSOR={sensor_env} " if sensor_env else ""
 env += f"PER_WORLD={per_world} " if per_world != "0" else ""
 env += f"VOTES={votes} " if votes else ""
 text = [f"# Figure 7 on the {described}: mean IoU of the learned models (structure class)", "",
-        f"Written by `{env}bash scripts/figure7.sh`; the protocol is docs/evaluation.md. Sensor: `{sensor}`.",
+        f"Written by `{env}bash scripts/figure7.sh` (commit {commit}); the protocol is docs/guide/evaluation.md. Sensor: `{sensor}`.",
         f"Scans per world: {'all' if per_world == '0' else per_world}. A row with fewer than {len(seeds)} worlds is a run that",
         "was cut off: its worlds are complete, the others were not scored. Worlds: lowest and highest mean",
         "IoU of one world. Latency: median per scan, normals included, on the machine of that run (a time",

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Reproduces the paper's Table 3 (every analytical variant on the ortho-test and crossed-test
 # structures) and the unseen-structure table (tower, 0.08 m bars, tubes, angle profiles) on an
-# evaluation split of docs/evaluation.md, by one command:
+# evaluation split of docs/guide/evaluation.md, by one command:
 #
 #   bash scripts/table3.sh                    # the test split: 1000 + 1000 scans, 4 x 200 unseen
 #   SPLIT=validation bash scripts/table3.sh   # the split where choices are made
@@ -18,8 +18,8 @@
 # A mode is a name of `evaluate --mode`, or `improved-every-row` for
 # configs/analytical/improved-every-row.yaml. Each run's JSON is kept under OUT/json and redone only
 # when the binary or its config is newer, so an interrupted run continues where it stopped.
-# Writes OUT/table3.md and, for a full run, docs/table3.md (test split, simulate's default sensor)
-# or docs/table3-SPLIT[-SENSOR].md, the file the README quotes.
+# Writes OUT/table3.md and, for a full run, docs/results/table3.md (test split, simulate's default sensor)
+# or docs/results/table3-SPLIT[-SENSOR].md, the file the README quotes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/lib/splits.sh
@@ -80,12 +80,12 @@ suffix=""
 [ "$split" = test ] || suffix="-$split"
 [ -z "${SENSOR:-}" ] || suffix="$suffix-$(split_sensor_tag)"
 doc=""
-[ "$limit" != 0 ] || doc="docs/table3$suffix.md"
+[ "$limit" != 0 ] || doc="docs/results/table3$suffix.md"
 first_world="$(split_dirs "$data" "$split" ortho-test | sed -n 1p)"
 
 /usr/bin/python3 - "$out" "$doc" "$split-$(split_sensor_tag)" "l$limit" "$(split_describe "$split")" \
   "$(split_sensor_name "$first_world")" "$limit" "$SPLIT_PAPER_SCENES" "$SPLIT_UNSEEN_SCENES" "$modes" \
-  "$unseen_modes" "$("$T" --version 2>/dev/null || echo unknown)" "${SENSOR:-}" "$split" \
+  "$unseen_modes" "$("$T" --version 2>/dev/null || echo unknown), commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)" "${SENSOR:-}" "$split" \
   "$load_before / $(cut -d' ' -f1-3 /proc/loadavg)" "$(nproc)" <<'PY'
 import json, sys
 (out, doc, tag, ltag, described, sensor, limit, paper_scenes, unseen_scenes, modes, unseen_modes, version,
@@ -117,7 +117,7 @@ c0 = next((r for m in modes if (r := load("crossed-test", m))), None)
 scans_of = lambda r: scans(r) if r else "no scans"
 lines = [f"# Table 3 on the {described}",
          "",
-         f"Written by `{env}bash scripts/table3.sh` ({version}); the protocol is docs/evaluation.md.",
+         f"Written by `{env}bash scripts/table3.sh` ({version}); the protocol is docs/guide/evaluation.md.",
          f"Sensor: `{sensor}`. ortho-test: {scans_of(o0)}; crossed-test: {scans_of(c0)}.",
          "Mean IoU / precision / recall over all scans (%), pooled IoU (all points of all scans), the",
          "lowest and highest mean IoU of a single world, median latency per scan (segmentation only, one",

@@ -19,7 +19,7 @@
 #   STEPS [3]           timed training steps per model; 0 skips training
 #   TRAIN_SCANS [8]     scans the training steps draw from
 #   ROWS                only the rows whose name matches this extended regex [all]
-# Writes OUT/table4.md and, on the test split, docs/table4.md.
+# Writes OUT/table4.md and, on the test split, docs/results/table4.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/lib/splits.sh
@@ -95,7 +95,7 @@ while IFS='|' read -r name eval_opts train_opts p_ms p_gb p_tms p_tgb; do
 done <<<"$rows"
 
 doc=""
-[ "$split" != test ] || doc="docs/table4.md"
+[ "$split" != test ] || doc="docs/results/table4.md"
 env=""
 [ "$split" = test ] || env="SPLIT=$split "
 [ -z "${SENSOR:-}" ] || env="${env}SENSOR=$SENSOR "
@@ -105,7 +105,7 @@ env=""
 [ "$only" = . ] || env="${env}ROWS='$only' "
 cpu="$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -1)"
 /usr/bin/python3 - "$tsv" "$doc" "$out/table4.md" "$(split_describe "$split")" "${#dirs[@]}" "$limit" "$steps" \
-  "$train_scans" "$("$T" --version 2>/dev/null || echo unknown)" "$env" "$cpu" "$(nproc)" \
+  "$train_scans" "$("$T" --version 2>/dev/null || echo unknown), commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown)" "$env" "$cpu" "$(nproc)" \
   "$load_before / $(cut -d' ' -f1-3 /proc/loadavg)" "$(split_sensor_name "$first_world")" <<'PY'
 import json, os, re, sys
 (tsv, doc, out_md, described, worlds, limit, steps, train_scans, version, env, cpu, cores, loads,

@@ -40,7 +40,7 @@ void add_train_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--voxel", args->voxel, "minkunet34c, ptv3: voxel (grid cell) side in metres")->capture_default_str();
   cmd->add_option("--lr", args->opt.lr, "Adam's initial learning rate (ptv3: AdamW's one-cycle peak, default 0.002)")->capture_default_str();
-  cmd->add_flag("--small", args->small, "ptv3: the CPU-sized configuration (docs/ptv3.md) instead of the paper's");
+  cmd->add_flag("--small", args->small, "ptv3: the CPU-sized configuration (docs/results/ptv3.md) instead of the paper's");
   cmd->add_option("--early-stop", args->opt.early_stop, "epochs without validation improvement before stopping")
       ->capture_default_str();
   cmd->add_option("--jitter", args->opt.jitter, "augmentation: coordinate noise sigma in metres (0 = off)")

@@ -23,7 +23,7 @@ vote_rounds: 3
 density_radius: 0.93
 density_min_neighbours: 2
 density_reference_range: 5.0
-# Tuned before the realistic sensor's stages, which it leaves off (docs/mixed-pixels.md).
+# Tuned before the realistic sensor's stages, which it leaves off (docs/results/mixed-pixels.md).
 ground_snap: 0.0
 mixed_pixel_filter: false
 smooth_window: 0

@@ -1,4 +1,4 @@
-# The evaluation splits of docs/evaluation.md: the one place where their seeds and sizes are
+# The evaluation splits of docs/guide/evaluation.md: the one place where their seeds and sizes are
 # written down. Sourced (not run) by scripts/table3.sh and scripts/figure7.sh, and by any script
 # that reports on a split (a Table 4 script sources it the same way). By hand:
 #

@@ -2,7 +2,7 @@
 # Builds the paper authors' analytical segmenter (package analytical_rs_seg of the public
 # repository github.com/Urwik/rs_seg_methods) as an independent comparison peer, without ROS,
 # together with rs_seg_compare (scripts/peer/rs_seg_compare.cpp), which runs it on trussseg's
-# scans and scores both implementations' decisions point by point (docs/peer-rs-seg.md).
+# scans and scores both implementations' decisions point by point (docs/results/peer-rs-seg.md).
 #
 #   scripts/peer/build-rs-seg-methods.sh <rs_seg_methods source folder> [build folder]
 #

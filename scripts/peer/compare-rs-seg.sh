@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # trussseg's paper modes against the paper authors' own implementation (analytical_rs_seg of
 # github.com/Urwik/rs_seg_methods), on the same validation scans: mean IoU side by side and the
-# fraction of points on which the decisions agree. Writes the table into docs/peer-rs-seg.md
+# fraction of points on which the decisions agree. Writes the table into docs/results/peer-rs-seg.md
 # (between its "table: begin/end" markers; TABLE=file elsewhere) and per-scan TSVs into the work folder.
 #
 #   scripts/peer/compare-rs-seg.sh <rs_seg_methods source folder> [work folder, default out/peer-rs-seg]
@@ -24,7 +24,7 @@ seeds="${SEEDS:-100 101 102 103}"
 count="${COUNT:-10}"
 scenes="${SCENES:-ortho-test crossed-test}"
 modes="${MODES:-ratio magnitude hybrid wofine wocoarse_ratio wocoarse_magnitude wocoarse_hybrid}"
-table="${TABLE:-$root/docs/peer-rs-seg.md}"
+table="${TABLE:-$root/docs/results/peer-rs-seg.md}"
 [ -x "$bin" ] || { echo "$0: $bin: not built (scripts/build.sh)" >&2; exit 2; }
 pkg="$src"; [ -d "$src/analytical_rs_seg" ] && pkg="$src/analytical_rs_seg"
 # TABLE_ONLY=1: only rewrite the table from the TSVs of an earlier run (e.g. one run per scene

@@ -2,7 +2,7 @@
 // github.com/Urwik/rs_seg_methods, package analytical_rs_seg) on trussseg's scans and scores its
 // decisions against the ground truth and against trussseg's own decisions, point by point.
 // Built outside the project by scripts/peer/build-rs-seg-methods.sh, against the peer and PCL;
-// not part of trussseg (docs/peer-rs-seg.md).
+// not part of trussseg (docs/results/peer-rs-seg.md).
 //
 //   rs_seg_compare densify <in.pcd> <out.pcd> [label-field]
 //       the finite points of a scan, unorganized, as x y z label (label = 1 for field value > 0):

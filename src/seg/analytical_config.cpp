@@ -16,7 +16,7 @@ AnalyticalConfig paper_base() {
 
 /// The seven paper modes as the paper's authors run them: the parameters of their published
 /// implementation (config/config.yaml of github.com/Urwik/rs_seg_methods, and the values its code
-/// fixes where the config has none), checked decision by decision against it (docs/peer-rs-seg.md).
+/// fixes where the config has none), checked decision by decision against it (docs/results/peer-rs-seg.md).
 void authors_parameters(AnalyticalConfig& c) {
   c.voxel_leaf = 0.15f;                 // VOXEL_SIZE
   c.ransac.distance_threshold = 0.8f;   // SAC_THRESHOLD: RANSAC inliers and the ground slab
@@ -114,7 +114,7 @@ AnalyticalConfig analytical_config_for_mode(AnalyticalMode mode) {
   // grid of 0.7 deg, and every stage does half the work. The values below were searched for it
   // (`trussseg tune`, docs in README "Analytical segmentation") on 40 ortho-test + 40
   // crossed-test scans of their own seed (77), never on the test sets, and rounded; then re-tuned
-  // for the realistic OS1-128 (docs/mixed-pixels.md) on 30 + 30 realistic validation scans
+  // for the realistic OS1-128 (docs/results/mixed-pixels.md) on 30 + 30 realistic validation scans
   // (seeds 100-109, scans 20, 50, 80): normals_max_distance, rg_smoothness_deg,
   // rg_min_cluster_size, planarity_max, coplanar_tolerance, linear_max, density_radius and the
   // two realism stages below.
@@ -140,7 +140,7 @@ AnalyticalConfig analytical_config_for_mode(AnalyticalMode mode) {
   c.coplanar_tolerance = 0.07f;
   c.linear_max = 0.07f;
   c.vote_rounds = 3;
-  // A real sensor's scans (docs/sensor.md): returns blended between a bar's edge and what lies
+  // A real sensor's scans (docs/results/sensor.md): returns blended between a bar's edge and what lies
   // behind it float in the air; dropped before every stage they neither join a bar's region nor
   // pull its neighbours' normals (seg/mixed_pixels.hpp). Points in no region within 3 cm of the
   // support plane are ground next to a bar's foot, whose neighbourhoods straddle both.
@@ -148,7 +148,7 @@ AnalyticalConfig analytical_config_for_mode(AnalyticalMode mode) {
   c.ground_snap = 0.03f;
   // Normals from ranges averaged over the 5 x 5 window's symmetric pairs that continue a smooth
   // surface (second difference within 2.5 cm): the range noise of close bar faces (1.5 cm against
-  // a neighbourhood a few centimetres wide) no longer breaks them up (docs/mixed-pixels.md;
+  // a neighbourhood a few centimetres wide) no longer breaks them up (docs/results/mixed-pixels.md;
   // chosen on the realistic and clean validation scans 20, 50, 80 of seeds 100-109).
   c.range_smoothing.window = 2;
   c.range_smoothing.tolerance = 0.025f;

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# evaluate --data with several directories (the worlds of a split, docs/evaluation.md) scores them
+# evaluate --data with several directories (the worlds of a split, docs/guide/evaluation.md) scores them
 # as one set: its mean and pooled metrics equal those recomputed from the single-directory runs,
 # `sets` holds each directory's, --limit takes the first N clouds of each, and a directory given
 # twice or missing exits 2 with one line. Run as: bash evaluate_sets.sh TRUSSSEG SRCDIR

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# scripts/lib/splits.sh (docs/evaluation.md): the splits are ten worlds each, disjoint from each other
+# scripts/lib/splits.sh (docs/guide/evaluation.md): the splits are ten worlds each, disjoint from each other
 # and from the retired seeds; a world directory holding another dataset is refused and left as it
 # was; bad names fail with one line. Run as: bash splits.sh TRUSSSEG SRCDIR
 set -u

@@ -145,7 +145,7 @@ TEST(Analytical, OrganizedAndTreePathsAgree) {
     if (mode == "ratio" || mode == "wocoarse_ratio") continue;
     // The window kNN differs from the exact kNN only at silhouettes and far, sparse points. The
     // paper modes take 30-point normals (the authors' settings), which a 7 x 7 window holds less
-    // often at range (docs/peer-rs-seg.md): both paths score within 2 points of IoU with the coarse
+    // often at range (docs/results/peer-rs-seg.md): both paths score within 2 points of IoU with the coarse
     // step and within 5 without it.
     const bool no_coarse = mode.rfind("wocoarse_", 0) == 0;
     EXPECT_NEAR(score[mode][0], score[mode][1], no_coarse ? 0.05 : 0.02) << mode;
@@ -302,7 +302,7 @@ TEST(Analytical, InvalidConfigThrows) {
 
 TEST(Analytical, RangeSmoothedNormalsKeepNoisyCloseBarFacesInRegions) {
   // Bars 2-3.6 m from the sensor with the realistic sensor's 1.5 cm of range noise
-  // (docs/sensor.md): at that range a bar face's 8-point neighbourhood spans a few centimetres,
+  // (docs/results/sensor.md): at that range a bar face's 8-point neighbourhood spans a few centimetres,
   // so its normals scatter beyond the region-growing angle and a third of the bar points join no
   // bar-face region. Smoothed ranges for the normals put clearly more of them into bar-face
   // regions (about 66 -> 75 % here), and the decisions do not get worse.

@@ -27,7 +27,7 @@ TEST(AnalyticalConfig, PresetsMatchTheAuthorsImplementation) {
   EXPECT_TRUE(h.coarse && h.fine && h.density);
   EXPECT_EQ(h.cluster_check.check, ClusterCheck::Hybrid);
   // config/config.yaml of github.com/Urwik/rs_seg_methods (analytical_rs_seg) and the values its
-  // code fixes (docs/peer-rs-seg.md).
+  // code fixes (docs/results/peer-rs-seg.md).
   EXPECT_FLOAT_EQ(h.voxel_leaf, 0.15f);
   EXPECT_FLOAT_EQ(h.ransac.distance_threshold, 0.8f);
   EXPECT_EQ(h.normals.k, 30);

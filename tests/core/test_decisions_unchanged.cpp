@@ -51,8 +51,8 @@ TEST(DecisionsUnchanged, SimulatedOrthoTestScans) {
   fs::remove_all(dir);
   const Case cases[] = {
       // hybrid's rows were recomputed once when the paper presets changed on purpose to follow the
-      // authors' implementation (docs/peer-rs-seg.md); improved's rows were recomputed once when
-      // improved was re-tuned on purpose for the realistic sensor (docs/mixed-pixels.md). The
+      // authors' implementation (docs/results/peer-rs-seg.md); improved's rows were recomputed once when
+      // improved was re-tuned on purpose for the realistic sensor (docs/results/mixed-pixels.md). The
       // realistic sensor's rows were added with the range smoothing of improved's normals, whose
       // decisions on these two clean scans are those of the build before it.
       {"os1-128-ideal", true, "improved", 0, 33941, 10492005436712990770ull},

@@ -1,4 +1,4 @@
-# angle-test: an unseen-structure test scene (docs/evaluation.md): configs/scenes/ortho-test.yaml
+# angle-test: an unseen-structure test scene (docs/guide/evaluation.md): configs/scenes/ortho-test.yaml
 # with L-angle profiles instead of box bars (`profile: angle`, legs 0.012 m thick, the default),
 # every other key as there (documented there). Not a built-in preset: pass the file, `trussseg
 # simulate --scene configs/scenes/unseen/angle.yaml`.

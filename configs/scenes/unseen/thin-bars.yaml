@@ -1,4 +1,4 @@
-# thin-bars-test: an unseen-structure test scene (docs/evaluation.md): configs/scenes/ortho-
+# thin-bars-test: an unseen-structure test scene (docs/guide/evaluation.md): configs/scenes/ortho-
 # test.yaml with bars of 0.08 m instead of 0.15 m (`bar_width: 0.08`), every other key as there
 # (documented there). Not a built-in preset: pass the file, `trussseg simulate --scene
 # configs/scenes/unseen/thin-bars.yaml`.

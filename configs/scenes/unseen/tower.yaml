@@ -1,4 +1,4 @@
-# tower-test: an unseen-structure test scene (docs/evaluation.md): configs/scenes/ortho-test.yaml
+# tower-test: an unseen-structure test scene (docs/guide/evaluation.md): configs/scenes/ortho-test.yaml
 # with a tapered tower of 6 x 6 x 20 m instead of the orthogonal lattice (`layout: tower`, `size:
 # [6, 6, 20]`; taper 0.4, the default), every other key as there (documented there). Not a built-in
 # preset: pass the file, `trussseg simulate --scene configs/scenes/unseen/tower.yaml`.

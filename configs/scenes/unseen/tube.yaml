@@ -1,4 +1,4 @@
-# tube-test: an unseen-structure test scene (docs/evaluation.md): configs/scenes/ortho-test.yaml
+# tube-test: an unseen-structure test scene (docs/guide/evaluation.md): configs/scenes/ortho-test.yaml
 # with round tubes instead of box bars (`profile: tube`, 12 sides, the default), every other key as
 # there (documented there). Not a built-in preset: pass the file, `trussseg simulate --scene
 # configs/scenes/unseen/tube.yaml`.

@@ -2,7 +2,7 @@
 // The result of evaluating one method on a dataset: per-cloud counts and metrics, their mean and
 // pooled totals, latency statistics and peak memory. One JSON/CSV schema for every method, so the
 // analytical and learned methods are compared with the same code. A report may cover several
-// dataset directories (one per simulated world of an evaluation split, docs/evaluation.md): its
+// dataset directories (one per simulated world of an evaluation split, docs/guide/evaluation.md): its
 // mean and pooled metrics are over all their clouds, and each directory has its own as well.
 #include <nlohmann/json.hpp>
 #include <string>

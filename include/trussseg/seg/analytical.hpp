@@ -2,7 +2,7 @@
 // The analytical segmenter (paper §5) and the project's improved mode.
 //
 // Paper pipeline (the paper modes' values are those of the authors' published implementation,
-// checked against it point by point: docs/peer-rs-seg.md):
+// checked against it point by point: docs/results/peer-rs-seg.md):
 //  1. coarse: voxel grid (leaf 0.15 m, centroids) -> RANSAC plane (0.8 m) on the voxels; every
 //     input point within the threshold of the plane is coarse ground, every other point is structure;
 //  2. fine (on the coarse ground only, or on everything without the coarse step): PCA normals

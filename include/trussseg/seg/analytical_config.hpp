@@ -57,7 +57,7 @@ struct AnalyticalConfig {
 
   // ---- coarse step
   // "Paper modes" below: the values of the authors' implementation (analytical_config.cpp,
-  // docs/peer-rs-seg.md); the defaults here are those of the paper's derivation that the project
+  // docs/results/peer-rs-seg.md); the defaults here are those of the paper's derivation that the project
   // used before (ratio = bar width / slab, magnitude = slab), kept for configs that name no mode.
   float voxel_leaf = 0.1f;  ///< voxel side for the RANSAC input (m). Paper modes: 0.15
   /// The support plane (ransac_plane.hpp). YAML keys: ransac_threshold = distance_threshold

@@ -3,7 +3,7 @@
 //
 // A LiDAR beam has a footprint; where it straddles a depth discontinuity (a bar's edge in front of
 // the ground or another bar) a real sensor returns a range between the two surfaces (Hebert and
-// Krotkov 1992; docs/sensor.md). Such a point floats in the air, on neither surface: the segmenter
+// Krotkov 1992; docs/results/sensor.md). Such a point floats in the air, on neither surface: the segmenter
 // should neither grow regions through it nor call it structure. The footprint is much smaller than
 // the pixel spacing (13 mm against 61 mm per column at 5 m on an OS1-128), so a mixed pixel is a
 // single sample on a step edge: along a row or a column of the range image its range lies strictly
@@ -19,7 +19,7 @@ namespace trussseg {
 
 struct MixedPixelConfig {
   /// Each of the two range steps around a mixed pixel exceeds min_step + range_step x range (m).
-  /// The sensor's 1-sigma precision is 1-3 cm within 14 m (docs/sensor.md) and a blended return
+  /// The sensor's 1-sigma precision is 1-3 cm within 14 m (docs/results/sensor.md) and a blended return
   /// that is not mixed lies within 3 cm of a surface: 8 cm leaves the noise out.
   float min_step = 0.08f;
   /// Growth of the step threshold with range (m per m): precision worsens with range.

@@ -1,10 +1,10 @@
 #pragma once
 // Edge-preserving smoothing of an organized scan's ranges along the beams.
 //
-// A real sensor's range noise (1.5 cm within 8.8 m on the OS1-128 model, docs/sensor.md) is
+// A real sensor's range noise (1.5 cm within 8.8 m on the OS1-128 model, docs/results/sensor.md) is
 // large against the few centimetres a close bar face's neighbourhood spans, so PCA normals there
 // scatter beyond the region-growing angle and the bar's points join no region
-// (docs/mixed-pixels.md). Each point is moved along its own ray to the mean range of itself and
+// (docs/results/mixed-pixels.md). Each point is moved along its own ray to the mean range of itself and
 // the symmetric pairs of window pixels (opposite offsets) that continue a locally linear surface
 // through it: |r(a) + r(b) - 2 r| within the tolerance. The mean of a symmetric pair equals the
 // centre's range to first order on any smooth surface (slanted ground included), so a plane stays
@@ -29,7 +29,7 @@ struct RangeSmoothingConfig {
   /// range_tolerance x r (m). Noise of sigma gives a second difference of sigma x sqrt(6) (3.7 cm
   /// for the OS1-128's 1.5 cm), so 2.5 cm keeps the quieter pairs only; looser values let the
   /// pairs that straddle a bar's corner (a few centimetres of second difference at close range)
-  /// round it, and region growing then joins the faces of a bar (docs/mixed-pixels.md). A depth
+  /// round it, and region growing then joins the faces of a bar (docs/results/mixed-pixels.md). A depth
   /// step (a bar's edge in front of the background) is far above it.
   float tolerance = 0.025f;
   float range_tolerance = 0.0f;  ///< see tolerance (m per m)

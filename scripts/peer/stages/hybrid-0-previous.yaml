@@ -1,4 +1,4 @@
-# The hybrid preset before it took the authors' values (docs/peer-rs-seg.md, stage analysis).
+# The hybrid preset before it took the authors' values (docs/results/peer-rs-seg.md, stage analysis).
 mode: hybrid
 voxel_leaf: 0.1
 ransac_threshold: 0.5

@@ -1,4 +1,4 @@
-# The magnitude preset before it took the authors' values (docs/peer-rs-seg.md, stage analysis).
+# The magnitude preset before it took the authors' values (docs/results/peer-rs-seg.md, stage analysis).
 mode: magnitude
 voxel_leaf: 0.1
 ransac_threshold: 0.5
