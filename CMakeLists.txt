@@ -181,7 +181,8 @@ target_include_directories(trussseg PRIVATE apps/trussseg)
 set_target_properties(trussseg PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 if(TRUSSSEG_HAVE_TORCH)
   file(GLOB TRUSSSEG_APP_LEARN_SOURCES CONFIGURE_DEPENDS apps/trussseg/learn/*.cpp)
-  add_library(trussseg_learn_plugin MODULE ${TRUSSSEG_APP_LEARN_SOURCES})
+  # data_dirs.cpp: --data DIR... of train lists its directories as evaluate and tune do.
+  add_library(trussseg_learn_plugin MODULE ${TRUSSSEG_APP_LEARN_SOURCES} apps/trussseg/data_dirs.cpp)
   target_link_libraries(trussseg_learn_plugin PRIVATE trussseg_learn)
   target_include_directories(trussseg_learn_plugin PRIVATE apps/trussseg)
   # Only the entry point is exported; the static libraries inside stay the plugin's own.

@@ -17,7 +17,7 @@
 #include <system_error>
 
 #include "cloud_conversion.hpp"
-#include "commands.hpp"  // join_names
+#include "commands.hpp"  // add_out_option, join_names
 #include "trussseg/core/error.hpp"
 #include "trussseg/io/pcd.hpp"
 #include "trussseg/io/pcd_directory.hpp"
@@ -107,7 +107,7 @@ int main(int argc, char** argv) {
   CLI::App app{"trussseg_bag: write labelled scans as a rosbag of sensor_msgs/PointCloud2 (ground truth in `label`)"};
   app.name("trussseg_bag");
   app.add_option("INPUT", a.input, "directory of PCD files to convert (instead of simulating)");
-  app.add_option("-o,--bag", a.bag, "output bag file")->required();
+  trussseg::cli::add_out_option(app, a.bag, "output bag file", "--bag")->required();
   app.add_option("--topic", a.topic, "topic of the clouds")->capture_default_str();
   app.add_option("--frame-id", a.frame_id, "header.frame_id of the clouds")->capture_default_str();
   app.add_option("--rate", a.rate, "clouds per second of bag time")->capture_default_str();
@@ -125,7 +125,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "trussseg_bag: error: " << e.what() << " (see trussseg_bag --help)\n";
+    std::cerr << "trussseg_bag: error: " << e.what() << " (run 'trussseg_bag --help')\n";
     return 2;
   } catch (const trussseg::InputError& e) {
     std::cerr << "trussseg_bag: error: " << e.what() << "\n";

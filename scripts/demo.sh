@@ -12,7 +12,7 @@ bin=build/trussseg
 mkdir -p "$out"
 
 "$bin" simulate --scene ortho-test --count 8 --seed 7 --out "$out/scans"
-"$bin" evaluate --method analytical --data "$out/scans" --per-cloud --json "$out/metrics.json"
+"$bin" evaluate --method analytical --data "$out/scans" --per-cloud -o "$out/metrics.json"
 "$bin" segment --method analytical "$out/scans/00000.pcd" -o "$out/segmented-00000.pcd"
 "$bin" render "$out/segmented-00000.pcd" -o "$out/confusion-00000.png" --color confusion
 echo "metrics: $out/metrics.json   picture: $out/confusion-00000.png (green TP, red FP, blue FN, grey TN)"

@@ -66,10 +66,10 @@ if [ "${RENDER_ONLY:-0}" = 0 ]; then
         done
         if [ "$stale" = 1 ]; then
           echo "figure7: $name on $set seed $seed ($rules_list)" >&2
-          # evaluate writes $base.RULE.json.part for every rule, each complete before it is moved.
+          # evaluate writes $base.RULE.part.json for every rule, each complete before it is moved.
           nice -n "$niceness" "$T" evaluate --method learned --model "$m" --threshold "$rules_list" --votes "$votes" \
-            --limit "$per_world" --data "$world" --json "$base.{threshold}.json.part" >/dev/null
-          for rule in $rules; do mv "$base.$rule.json.part" "$base.$rule.json"; done
+            --limit "$per_world" --data "$world" -o "$base.{threshold}.part.json" >/dev/null
+          for rule in $rules; do mv "$base.$rule.part.json" "$base.$rule.json"; done
         fi
       done
     done

@@ -49,8 +49,8 @@ run_one() {
   echo "table3: $mode on $scene" >&2
   # shellcheck disable=SC2046
   taskset -c "$core" nice -n 10 "$T" evaluate --method analytical $(mode_args "$mode") --limit "$limit" \
-    --data $(split_dirs "$data" "$split" "$scene") --json "$j.part" >/dev/null
-  mv "$j.part" "$j"
+    --data $(split_dirs "$data" "$split" "$scene") -o "$j.part.json" >/dev/null
+  mv "$j.part.json" "$j"
 }
 
 # The headline rows first (the default mode and the paper's two quoted ones), every-row last, so

@@ -82,7 +82,7 @@ while IFS='|' read -r name eval_opts train_opts p_ms p_gb p_tms p_tgb; do
   tag="$(tr -c 'A-Za-z0-9+\n' _ <<<"$name")"
   echo "table4: $name: inference" >&2
   # shellcheck disable=SC2086
-  "$T" evaluate $eval_opts --data "${dirs[@]}" --limit "$limit" --json "$out/json/$tag.json" >/dev/null
+  "$T" evaluate $eval_opts --data "${dirs[@]}" --limit "$limit" -o "$out/json/$tag.json" >/dev/null
   train_line="-"
   if [ -n "$train_opts" ] && [ "$steps" -gt 0 ]; then
     echo "table4: $name: $steps training steps" >&2

@@ -24,6 +24,7 @@ namespace {
 struct EvaluateOptions {
   MethodOptions method;
   std::vector<std::string> data;  ///< one or more directories, scored as one set
+  std::vector<std::string> out;  ///< -o: reports, .json and/or .csv
   std::string json, csv, label_field = "label";
   std::size_t limit = 0;
   bool per_cloud = false;
@@ -72,7 +73,7 @@ std::vector<std::pair<std::size_t, std::filesystem::path>> list_clouds(const Eva
   return clouds;
 }
 
-// `{threshold}` in --json/--csv: each threshold's report goes to its own file, named by the
+// `{threshold}` in -o's file names: each threshold's report goes to its own file, named by the
 // threshold as given (pr, roc, 0.5). Required with several thresholds, so that none overwrites another.
 constexpr std::string_view kThresholdPlaceholder = "{threshold}";
 
@@ -90,10 +91,9 @@ void run(const EvaluateOptions& o) {
   const std::vector<std::string> thresholds = evaluate_thresholds(method);
   const bool several = thresholds.size() > 1;
   if (several)
-    for (const auto& [option, path] : {std::pair{"--json", &o.json}, std::pair{"--csv", &o.csv}})
+    for (const auto* path : {&o.json, &o.csv})
       if (!path->empty() && path->find(kThresholdPlaceholder) == std::string::npos)
-        throw InputError(std::string(option) + ": several thresholds need {threshold} in the file name ('" + *path +
-                         "'), one file per threshold");
+        throw InputError("-o " + *path + ": several thresholds need {threshold} in the file name, one file per threshold");
   const auto files = list_clouds(o);
   const CloudSegmenter segment = make_segmenter(method);
 
@@ -157,14 +157,19 @@ void add_evaluate_command(CLI::App& app) {
                  "directories of labelled PCD files (several: one set, e.g. the worlds of a split; the mean and "
                  "pooled metrics are over all their clouds, the JSON's `sets` has each directory's)")
       ->required();
-  cmd->add_option("--json", options->json,
-                  "write the report as JSON ({threshold} in the name: the threshold; required with several)");
-  cmd->add_option("--csv", options->csv, "write one CSV row per cloud ({threshold} as for --json)");
+  cmd->add_option("-o,--out", options->out,
+                  "write the report to FILE.json (JSON) and/or FILE.csv (one row per cloud); {threshold} in the "
+                  "name: the threshold (required with several)");
+  cmd->add_option("--json", options->json)->group("");  // former spellings of -o FILE.json, FILE.csv
+  cmd->add_option("--csv", options->csv)->group("");
   cmd->add_option("--label-field", options->label_field, "ground-truth field (structure = value > 0)")
       ->capture_default_str();
   cmd->add_option("--limit", options->limit, "evaluate only the first N clouds of each directory (0 = all)")->check(CLI::NonNegativeNumber);
   cmd->add_flag("--per-cloud", options->per_cloud, "print a row per cloud");
-  cmd->callback([options] { run(*options); });
+  cmd->callback([options] {
+    route_outputs(options->out, {{".json", &options->json}, {".csv", &options->csv}});
+    run(*options);
+  });
 }
 
 }  // namespace trussseg::cli

@@ -57,7 +57,7 @@ void add_segment_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("segment", "Segment a PCD file or a directory of PCD files (adds pred, and score for learned methods)");
   add_method_options(*cmd, options->method);
   cmd->add_option("INPUT", options->input, "input PCD file or directory")->required();
-  cmd->add_option("-o,--output", options->output, "output PCD file (or directory for a directory input)")->required();
+  add_out_option(*cmd, options->output, "output PCD file (or directory for a directory input)", "--output")->required();
   cmd->add_option("--encoding", options->encoding, "output encoding: binary, binary_compressed or ascii")
       ->capture_default_str();
   cmd->callback([options] { run(*options); });

@@ -100,7 +100,7 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_option("--scene", args->scene, "Scene preset (" + join_names(scene_preset_names()) + ") or YAML file")->capture_default_str();
   cmd->add_option("--sensor", args->sensor, "Sensor preset (" + join_names(sensor_preset_names()) + ") or YAML file")->capture_default_str();
   cmd->add_option("--count", args->count, "Number of scans in the dataset (all shards together)")->required();
-  cmd->add_option("--out", args->out, "Output directory (created; existing valid scans are kept: resume)")->required();
+  add_out_option(*cmd, args->out, "Output directory (created; existing valid scans are kept: resume)")->required();
   cmd->add_option("--seed", args->seed, "Dataset seed: every scan derives from (seed, index) alone")->capture_default_str();
   cmd->add_option("--jobs", args->jobs, "Worker threads (0 = all cores); never changes the output")->capture_default_str();
   cmd->add_flag("--unorganized", args->unorganized, "Drop no-return rays and write HEIGHT 1 clouds");

@@ -13,8 +13,8 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--model", args->model, "pointnet | pointnet2 | minkunet34c | ptv3")->required();
   cmd->add_option("--features", args->features, "input features from V (xyz), N (normal), C (curvature)")
       ->capture_default_str();
-  cmd->add_option("--data", args->data, "directory of labelled PCD scans")->required();
-  cmd->add_option("--out", args->out, "model directory to write (required unless --bench-steps)");
+  cmd->add_option("--data", args->data, "directories of labelled PCD scans (their scans in order, as one set)")->required();
+  add_out_option(*cmd, args->out, "model directory to write (required unless --bench-steps)");
   cmd->add_option("--label-field", args->label_field, "label field (> 0 = structure)")->capture_default_str();
   cmd->add_option("--val-split", args->val_split, "fraction of scans held out for validation")->capture_default_str();
   cmd->add_option("--epochs", args->opt.epochs, "maximum epochs (early stopping after 10 without improvement)")
@@ -49,7 +49,7 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--radius-scale", args->radius_scale, "pointnet2: multiplies the ball radii 0.1/0.2/0.4/0.8 m")
       ->capture_default_str();
   cmd->add_option("--normals-k", args->normals_k, "neighbours for normals and curvature")->capture_default_str();
-  cmd->add_option("--max-scans", args->max_scans, "use only the first N scans of --data (0 = all)")->capture_default_str();
+  cmd->add_option("--max-scans", args->max_scans, "use only the first N scans of --data, all directories together (0 = all)")->capture_default_str();
   cmd->add_option("--device", args->opt.device, "cpu | cuda | cuda:N")->capture_default_str();
   cmd->add_option("--threads", args->threads, "libtorch threads (0 = one per core)")->capture_default_str();
   cmd->add_option("--seed", args->opt.seed, "seed of weights, split, sampling and augmentation")->capture_default_str();

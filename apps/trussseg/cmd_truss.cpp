@@ -19,6 +19,7 @@ namespace {
 
 struct TrussOptions {
   std::string layout = "orthogonal", size, cells, profile = "box", labels = "face", sdf, mesh, name = "truss";
+  std::vector<std::string> out;  // -o: .sdf and/or .ply / .obj
   std::string scene;
   std::uint64_t seed = 0;
   bool structure_options = false;  // any of the structure options was given
@@ -52,7 +53,7 @@ void run_scene(const TrussOptions& o) {
   const SceneSpec spec = load_scene_spec(o.scene);
   const Scene s = build_scene(spec, o.seed);
   if (!o.sdf.empty()) {
-    if (!spec.structure) throw InputError("--sdf: scene '" + spec.name + "' has no structure to export");
+    if (!spec.structure) throw InputError("-o " + o.sdf + ": scene '" + spec.name + "' has no structure to export");
     write_truss_sdf(generate_truss(*spec.structure), o.sdf, o.name);
   }
   if (!o.mesh.empty()) write_mesh(s.mesh, o.mesh);
@@ -125,18 +126,27 @@ void add_truss_command(CLI::App& app) {
   cmd->add_option("--tube-sides", o->tube_sides, "tube profile: polygon sides")->capture_default_str();
   cmd->add_option("--taper", o->taper, "tower: top width / base width")->capture_default_str();
   cmd->add_option("--labels", o->labels, "face (one label per planar face) | bar (one per bar)")->capture_default_str();
-  cmd->add_option("--sdf", o->sdf, "write a Gazebo model (SDFormat 1.7) to this file");
-  cmd->add_option("--mesh", o->mesh, "write the labelled mesh to this .ply or .obj file");
+  cmd->add_option("-o,--out", o->out,
+                  "write a Gazebo model (SDFormat 1.7) to FILE.sdf and/or the labelled mesh to FILE.ply or FILE.obj");
+  cmd->add_option("--sdf", o->sdf)->group("");  // former spellings of -o FILE.sdf, FILE.ply
+  cmd->add_option("--mesh", o->mesh)->group("");
   cmd->add_option("--name", o->name, "model name in the SDF")->capture_default_str();
   cmd->add_option("--scene", o->scene,
                   "instead of a bare structure, a scene preset (" + join_names(scene_preset_names()) +
                       ") or YAML file: "
-                  "--mesh gets the whole world (terrain and trees label 0), --sdf its structure");
+                  "the mesh gets the whole world (terrain and trees label 0), the SDF its structure");
   cmd->add_option("--seed", o->seed, "with --scene: the scene's seed")->capture_default_str();
   cmd->callback([o, cmd] {
     for (const char* opt : {"--layout", "--size", "--cells", "--bar-length", "--bar-width", "--profile", "--thickness",
                             "--tube-sides", "--taper", "--labels"})
       if (cmd->count(opt) > 0) o->structure_options = true;
+    std::string ply, obj;
+    route_outputs(o->out, {{".sdf", &o->sdf}, {".ply", &ply}, {".obj", &obj}});
+    if (!ply.empty() && !obj.empty()) throw InputError("-o " + obj + ": a second mesh (also " + ply + ")");
+    if (!ply.empty() || !obj.empty()) {
+      if (!o->mesh.empty()) throw InputError("-o " + ply + obj + ": a second mesh (also " + o->mesh + ")");
+      o->mesh = ply + obj;
+    }
     run(*o);
   });
 }

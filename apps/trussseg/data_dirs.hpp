@@ -1,5 +1,5 @@
 #pragma once
-// The `--data DIR...` of `evaluate` and `tune`: several directories (the worlds of a split) scored
+// The `--data DIR...` of `evaluate`, `tune` and `train`: several directories (the worlds of a split) scored
 // as one set.
 #include <filesystem>
 #include <string>

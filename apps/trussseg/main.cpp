@@ -50,7 +50,7 @@ int main(int argc, char** argv) {
     bool known = false;
     for (const auto* sub : app.get_subcommands({})) known = known || sub->check_name(argv[1]);
     if (!known) {
-      std::cerr << "trussseg: error: unknown subcommand '" << trussseg::printable(argv[1]) << "' (see trussseg --help)\n";
+      std::cerr << "trussseg: error: unknown subcommand '" << trussseg::printable(argv[1]) << "' (run 'trussseg --help')\n";
       return 2;
     }
   }
@@ -64,7 +64,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "trussseg: error: " << trussseg::printable(e.what()) << " (see trussseg --help)\n";
+    // Point at the help of the subcommand whose options were wrong, where those options are listed.
+    const auto used = app.get_subcommands();
+    const std::string help = used.empty() ? "trussseg --help" : "trussseg " + used.front()->get_name() + " --help";
+    std::cerr << "trussseg: error: " << trussseg::printable(e.what()) << " (run '" << help << "')\n";
     return 2;
   } catch (const trussseg::InputError& e) {
     // printable(): messages quote file names and file contents; no raw byte reaches the terminal.

@@ -17,11 +17,11 @@ pooled() { $py -c 'import json, sys; p = json.load(open(sys.argv[1]))["pooled"];
 for f in "$src"/configs/analytical/*.yaml; do
   name="$(basename "$f" .yaml)"
   mode="$(sed -n 's/^mode: *\([a-z_]*\).*/\1/p' "$f")"
-  check "config $name" "$T" evaluate --data "$dir/data" --config "$f" --json "$dir/$name.json"
+  check "config $name" "$T" evaluate --data "$dir/data" --config "$f" -o "$dir/$name.json"
   [ "$name" = default ] || [ "$name" = improved-every-row ] || [ "$mode" = "$name" ] ||
     { echo "FAIL $name: the file's mode is '$mode'"; fail=1; }
   [ "$name" = improved-every-row ] && continue
-  check "mode $name" "$T" evaluate --data "$dir/data" --mode "$mode" --json "$dir/$name-mode.json"
+  check "mode $name" "$T" evaluate --data "$dir/data" --mode "$mode" -o "$dir/$name-mode.json"
   [ "$(pooled "$dir/$name.json")" = "$(pooled "$dir/$name-mode.json")" ] ||
     { echo "FAIL $name: --config gives $(pooled "$dir/$name.json"), --mode $mode $(pooled "$dir/$name-mode.json")"; fail=1; }
 done
@@ -32,7 +32,7 @@ done
 # Every stage off: nothing is structure, so TP = FP = 0 and FN = the scan's structure points
 # (finite points with label > 0, counted here from the file).
 printf 'coarse: false\nfine: false\ndensity: false\n' >"$dir/off.yaml"
-check stages-off "$T" evaluate --data "$dir/data" --config "$dir/off.yaml" --json "$dir/off.json"
+check stages-off "$T" evaluate --data "$dir/data" --config "$dir/off.yaml" -o "$dir/off.json"
 want="$($py - "$(dirname "$0")/lib" "$dir/data/00000.pcd" <<'PY'
 import sys
 sys.path.insert(0, sys.argv[1])

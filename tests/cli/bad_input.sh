@@ -56,6 +56,12 @@ expect_ok help --help
 expect_ok version --version
 grep -q "^trussseg [0-9]" "$dir/out" || { echo "FAIL version output: $(cat "$dir/out")"; fail=1; }
 expect_ok info_help info --help
+# A usage error points at the help of its own subcommand, where the options are listed.
+expect_fail subcommand_help "run 'trussseg info --help'" info --bogus "$dir/good.pcd"
+expect_fail segment_help "run 'trussseg segment --help'" segment "$dir/good.pcd"
+grep -qF -- "-o,--out" "$dir/err" || grep -qF -- "--out is required" "$dir/err" ||
+  { echo "FAIL segment_help: the message does not name -o/--out: $(cat "$dir/err")"; fail=1; }
+expect_fail top_help "run 'trussseg --help'" frobnicate
 
 [ "$fail" -eq 0 ] && echo "bad input: ok"
 exit "$fail"

@@ -12,11 +12,11 @@ py=/usr/bin/python3
 check sim-a "$T" simulate --scene crossed-test --count 3 --seed 5 --out "$dir/a"
 check sim-b "$T" simulate --scene crossed-test --count 1 --seed 6 --out "$dir/b"
 
-check eval-a "$T" evaluate --mode wofine --data "$dir/a" --json "$dir/a.json"
-check eval-b "$T" evaluate --mode wofine --data "$dir/b" --json "$dir/b.json"
-check eval-ab "$T" evaluate --mode wofine --data "$dir/a" "$dir/b" --json "$dir/ab.json" --csv "$dir/ab.csv"
-check eval-ab-repeated "$T" evaluate --mode wofine --data "$dir/a" --data "$dir/b" --json "$dir/ab2.json"
-check eval-limit "$T" evaluate --mode wofine --data "$dir/a" "$dir/b" --limit 2 --json "$dir/limit.json"
+check eval-a "$T" evaluate --mode wofine --data "$dir/a" -o "$dir/a.json"
+check eval-b "$T" evaluate --mode wofine --data "$dir/b" -o "$dir/b.json"
+check eval-ab "$T" evaluate --mode wofine --data "$dir/a" "$dir/b" -o "$dir/ab.json" -o "$dir/ab.csv"
+check eval-ab-repeated "$T" evaluate --mode wofine --data "$dir/a" --data "$dir/b" -o "$dir/ab2.json"
+check eval-limit "$T" evaluate --mode wofine --data "$dir/a" "$dir/b" --limit 2 -o "$dir/limit.json"
 $py - "$dir" <<'PY' || fail=1
 import csv, json, sys
 d = sys.argv[1]

@@ -48,7 +48,7 @@ expect_fail tiny_radius "density_radius" segment --config "$dir/tiny-radius.yaml
 expect_fail shard_wrap "--shard" simulate --count 2 --out "$dir/x" --shard 0/4294967297
 expect_fail shard_sign "--shard" simulate --count 2 --out "$dir/x" --shard -1/2
 expect_fail seed_negative "--seed" simulate --count 1 --out "$dir/x" --seed -1
-expect_fail truss_seed_negative "--seed" truss --scene ortho-test --seed -5 --mesh "$dir/x.ply"
+expect_fail truss_seed_negative "--seed" truss --scene ortho-test --seed -5 -o "$dir/x.ply"
 expect_fail jobs_huge "--jobs" simulate --count 1 --out "$dir/x" --jobs 99999
 [ -e "$dir/x" ] && { echo "FAIL bad options created $dir/x"; fail=1; }
 

@@ -26,7 +26,7 @@ check segment-dir "$T" segment --mode wofine "$dir/scans" -o "$dir/segdir"
 [ -f "$dir/segdir/00000.pcd" ] && [ -f "$dir/segdir/00001.pcd" ] || { echo "FAIL segment-dir: outputs missing"; fail=1; }
 
 # evaluate: the JSON keys of the issue, consistent pooled counts, sane values
-check evaluate "$T" evaluate --method analytical --mode hybrid --data "$dir/scans" --json "$dir/eval.json" --csv "$dir/eval.csv"
+check evaluate "$T" evaluate --method analytical --mode hybrid --data "$dir/scans" -o "$dir/eval.json" -o "$dir/eval.csv"
 $py - "$dir/eval.json" "$dir/eval.csv" <<'PY' || fail=1
 import csv, json, sys
 r = json.load(open(sys.argv[1]))
@@ -52,8 +52,8 @@ printf 'mode: hybrid\ndensity_min_neighbours: 60\n' >"$dir/start.yaml"
 check tune "$T" tune --data "$dir/scans" --config "$dir/start.yaml" --trials 4 --parameters density_min_neighbours \
   -o "$dir/tuned.yaml"
 cp "$dir/out" "$dir/tune.out"
-check evaluate-start "$T" evaluate --config "$dir/start.yaml" --data "$dir/scans" --json "$dir/start.json"
-check evaluate-tuned "$T" evaluate --config "$dir/tuned.yaml" --data "$dir/scans" --json "$dir/tuned.json"
+check evaluate-start "$T" evaluate --config "$dir/start.yaml" --data "$dir/scans" -o "$dir/start.json"
+check evaluate-tuned "$T" evaluate --config "$dir/tuned.yaml" --data "$dir/scans" -o "$dir/tuned.json"
 check start-yaml "$T" tune --data "$dir/scans" --config "$dir/start.yaml" --trials 1 --parameters density_min_neighbours \
   -o "$dir/start-full.yaml"
 $py - "$dir/start-full.yaml" "$dir/tuned.yaml" "$dir/start.json" "$dir/tuned.json" "$dir/tune.out" <<'PY' || fail=1
@@ -84,9 +84,9 @@ check simulate-b "$T" simulate --scene crossed-test --count 1 --seed 4 --out "$d
 check tune-sets "$T" tune --data "$dir/scans" "$dir/scans-b" --config "$dir/start.yaml" --trials 4 \
   --parameters density_min_neighbours -o "$dir/tuned-sets.yaml"
 cp "$dir/out" "$dir/tune-sets.out"
-check evaluate-start-sets "$T" evaluate --config "$dir/start.yaml" --data "$dir/scans" "$dir/scans-b" --json "$dir/start-sets.json"
+check evaluate-start-sets "$T" evaluate --config "$dir/start.yaml" --data "$dir/scans" "$dir/scans-b" -o "$dir/start-sets.json"
 check evaluate-tuned-sets "$T" evaluate --config "$dir/tuned-sets.yaml" --data "$dir/scans" "$dir/scans-b" \
-  --json "$dir/tuned-sets.json"
+  -o "$dir/tuned-sets.json"
 $py - "$dir" <<'PY' || fail=1
 import json, re, sys
 d = sys.argv[1]
@@ -105,9 +105,9 @@ expect_fail tune-check "not numeric" tune --data "$dir/scans" --parameters clust
 
 # --mode on top of --config: the mode's preset is the base, the file's keys override it
 printf 'density_radius: 0.25\n' >"$dir/radius.yaml"
-check mode-alone "$T" evaluate --mode wofine --data "$dir/scans" --json "$dir/wofine.json"
-check mode-config "$T" evaluate --mode wofine --config "$dir/radius.yaml" --data "$dir/scans" --json "$dir/wofine-config.json"
-check config-alone "$T" evaluate --config "$dir/radius.yaml" --data "$dir/scans" --json "$dir/improved-config.json"
+check mode-alone "$T" evaluate --mode wofine --data "$dir/scans" -o "$dir/wofine.json"
+check mode-config "$T" evaluate --mode wofine --config "$dir/radius.yaml" --data "$dir/scans" -o "$dir/wofine-config.json"
+check config-alone "$T" evaluate --config "$dir/radius.yaml" --data "$dir/scans" -o "$dir/improved-config.json"
 $py - "$dir/wofine.json" "$dir/wofine-config.json" "$dir/improved-config.json" <<'PY' || fail=1
 import json, sys
 a, b, c = (json.load(open(f))["pooled"] for f in sys.argv[1:])

@@ -15,18 +15,18 @@ tiny_dataset 12
 
 # Option errors come before any model is loaded, so they need no model directory.
 ev() { "$T" evaluate --method learned --model "$dir/m" --data "$dir/data" "$@"; }
-expect_fail no-placeholder "--json" evaluate --method learned --model "$dir/m" --data "$dir/data" \
-  --threshold pr,roc --json "$dir/x.json"
-expect_fail no-placeholder-csv "--csv" evaluate --method learned --model "$dir/m" --data "$dir/data" \
-  --threshold pr,roc --json "$dir/x.{threshold}.json" --csv "$dir/x.csv"
+expect_fail no-placeholder "x.json: several thresholds need {threshold}" evaluate --method learned --model "$dir/m" --data "$dir/data" \
+  --threshold pr,roc -o "$dir/x.json"
+expect_fail no-placeholder-csv "x.csv: several thresholds need {threshold}" evaluate --method learned --model "$dir/m" --data "$dir/data" \
+  --threshold pr,roc -o "$dir/x.{threshold}.json" -o "$dir/x.csv"
 expect_fail repeated "--threshold" evaluate --method learned --model "$dir/m" --data "$dir/data" \
-  --threshold pr,roc,pr --json "$dir/x.{threshold}.json"
+  --threshold pr,roc,pr -o "$dir/x.{threshold}.json"
 expect_fail empty "--threshold" evaluate --method learned --model "$dir/m" --data "$dir/data" \
-  --threshold pr,,roc --json "$dir/x.{threshold}.json"
+  --threshold pr,,roc -o "$dir/x.{threshold}.json"
 expect_fail empty-last "--threshold" evaluate --method learned --model "$dir/m" --data "$dir/data" \
-  --threshold pr, --json "$dir/x.{threshold}.json"
+  --threshold pr, -o "$dir/x.{threshold}.json"
 expect_fail analytical "--threshold" evaluate --method analytical --data "$dir/data" \
-  --threshold pr,roc --json "$dir/x.{threshold}.json"
+  --threshold pr,roc -o "$dir/x.{threshold}.json"
 expect_fail segment-list "--threshold" segment "$dir/data/00000.pcd" -o "$dir/x.pcd" --method learned \
   --model "$dir/m" --threshold pr,roc
 if ls "$dir"/x.* >/dev/null 2>&1; then echo "FAIL errors: an output was written"; fail=1; fi
@@ -41,13 +41,13 @@ fi
 [ "$rc" -eq 0 ] || { echo "FAIL train: exit $rc: $(head -3 "$dir/err")"; exit 1; }
 
 # One pass, three thresholds; then each threshold on its own.
-check several ev --threshold pr,roc,0 --json "$dir/multi.{threshold}.json" --csv "$dir/multi.{threshold}.csv"
+check several ev --threshold pr,roc,0 -o "$dir/multi.{threshold}.json" -o "$dir/multi.{threshold}.csv"
 cp "$dir/out" "$dir/multi.txt"
 for t in pr roc 0; do
-  check "single-$t" ev --threshold "$t" --json "$dir/single.$t.json" --csv "$dir/single.$t.csv"
+  check "single-$t" ev --threshold "$t" -o "$dir/single.$t.json" -o "$dir/single.$t.csv"
 done
 # A name whose placeholder is the only difference still works with one threshold.
-check one-placeholder ev --threshold roc --json "$dir/one.{threshold}.json"
+check one-placeholder ev --threshold roc -o "$dir/one.{threshold}.json"
 [ -s "$dir/one.roc.json" ] || { echo "FAIL one-placeholder: one.roc.json missing"; fail=1; }
 
 $py - "$dir" <<'PY' || fail=1

@@ -82,6 +82,22 @@ for rule in ("pr", "roc"):
 assert len(open(sys.argv[1].replace("model.json", "epochs.csv")).read().splitlines()) == 2
 PY
 
+# --data takes several directories: their scans in order, as one set (here 2 + 1 = the 3 above);
+# -o is the model directory, as everywhere; a directory given twice would count its scans twice.
+mkdir -p "$dir/part-a" "$dir/part-b"
+cp "$dir/data/00001.pcd" "$dir/data/00002.pcd" "$dir/part-a/"
+cp "$dir/data/00003.pcd" "$dir/part-b/"
+expect_ok train-dirs train --model pointnet --data "$dir/part-a" "$dir/part-b" -o "$dir/m2" --epochs 1 --points 128 \
+  --val-split 0.34
+$py - "$dir/m2/model.json" <<'PY' || fail=1
+import json, sys
+d = json.load(open(sys.argv[1]))["data"]
+assert d["scans"] == 3 and d["train_scans"] == 2 and d["val_scans"] == 1, d
+assert d["directory"] == ["part-a", "part-b"], d["directory"]
+PY
+expect_fail train-dirs-twice "given twice" train --model pointnet --data "$dir/part-a" "$dir/part-a/" -o "$dir/m3"
+expect_fail train-no-out "run 'trussseg train --help'" train --model pointnet --data "$dir/data"
+
 # The model directory works for segment and evaluate. segment keeps every input point and field
 # and adds pred and score: pred = score >= the model's ROC threshold (model.json), 0 for NaN rays.
 if ! "$T" segment "$dir/data/00002.pcd" -o "$dir/seg.pcd" --method learned --model "$dir/m" --threshold roc \
@@ -108,7 +124,7 @@ assert np.array_equal(seg["pred"][finite] == 1, s >= np.float32(t)), "pred is no
 PY
 fi
 # evaluate's pooled counts are those of segment's outputs at the same threshold, counted here.
-if ! "$T" evaluate --method learned --model "$dir/m" --threshold 0.5 --data "$dir/data" --json "$dir/e.json" \
+if ! "$T" evaluate --method learned --model "$dir/m" --threshold 0.5 --data "$dir/data" -o "$dir/e.json" \
     >"$dir/out" 2>"$dir/err" ||
    ! "$T" segment --method learned --model "$dir/m" --threshold 0.5 "$dir/data" -o "$dir/segdir" >"$dir/out" 2>"$dir/err"; then
   echo "FAIL evaluate: $(head -3 "$dir/err")"
@@ -133,7 +149,7 @@ PY
 fi
 
 # --points: a denser sample than the model was trained with; the report names it.
-if ! "$T" evaluate --method learned --model "$dir/m" --points 256 --data "$dir/data" --json "$dir/e256.json" \
+if ! "$T" evaluate --method learned --model "$dir/m" --points 256 --data "$dir/data" -o "$dir/e256.json" \
     >"$dir/out" 2>"$dir/err"; then
   echo "FAIL evaluate --points: $(head -3 "$dir/err")"
   fail=1
@@ -149,7 +165,7 @@ fi
 # segment and evaluate then use by default; an explicit count is named in the report.
 if ! "$T" train --model pointnet --data "$dir/data" --out "$dir/vote" --epochs 1 --points 64 --block 3 --votes 3 \
     --val-split 0.34 >"$dir/out" 2>"$dir/err" ||
-   ! "$T" evaluate --method learned --model "$dir/vote" --votes 2 --data "$dir/data" --json "$dir/ev.json" \
+   ! "$T" evaluate --method learned --model "$dir/vote" --votes 2 --data "$dir/data" -o "$dir/ev.json" \
     >"$dir/out" 2>"$dir/err"; then
   echo "FAIL votes: $(head -3 "$dir/err")"
   fail=1

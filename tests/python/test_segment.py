@@ -80,7 +80,7 @@ def test_last_result_describes_the_scan(scans):
 def test_metrics_equal_evaluate(scans, tmp_path):
     d = scans / "ortho"
     report = tmp_path / "r.json"
-    run_cli("evaluate", "--mode", "hybrid", "--data", d, "--json", report)
+    run_cli("evaluate", "--mode", "hybrid", "--data", d, "-o", report)
     expected = json.loads(report.read_text())
     seg = trussseg.AnalyticalSegmenter("hybrid")
     preds, labels, points = [], [], []

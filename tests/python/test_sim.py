@@ -47,7 +47,7 @@ def test_truss_mesh_matches_the_cli(tmp_path):
     # the structure's frame: footprint centred on x = y = 0, lowest surface at z = 0, 2 m bars
     assert abs(v[:, 2].min()) < 1e-6 and np.allclose(v[:, :2].min(0), -v[:, :2].max(0), atol=1e-5)
     assert np.allclose(v.max(0) - v.min(0), [4.15, 2.15, 2.15], atol=1e-4)
-    out = run_cli("truss", "--layout", "crossed", "--size", "4,2,2", "--labels", "bar", "--mesh", tmp_path / "t.ply")
+    out = run_cli("truss", "--layout", "crossed", "--size", "4,2,2", "--labels", "bar", "-o", tmp_path / "t.ply")
     assert f"{mesh['bars']} bars, {mesh['label_count']} labels" in out.stdout
     assert f"{len(f)} triangles" in out.stdout
     # every face of a box bar is planar: the per-face labels of one bar give 6 labels per bar

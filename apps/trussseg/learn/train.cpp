@@ -11,6 +11,7 @@
 #include <numeric>
 #include <nlohmann/json.hpp>
 
+#include "data_dirs.hpp"
 #include "learn/plugin.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/eval/report.hpp"
@@ -45,12 +46,26 @@ nlohmann::json dataset_description(const fs::path& dir) {
   }
 }
 
+/// The scans of --data: each directory's PCD files in name order, the directories in the order given.
+std::vector<fs::path> data_files(const std::vector<std::string>& dirs) {
+  std::vector<fs::path> files;
+  for (auto& dir_files : list_data_dirs(dirs)) files.insert(files.end(), dir_files.begin(), dir_files.end());
+  return files;
+}
+
+/// "a b c": the directories of --data, for messages.
+std::string data_text(const std::vector<std::string>& dirs) {
+  std::string text;
+  for (const auto& d : dirs) text += (text.empty() ? "" : " ") + d;
+  return text;
+}
+
 /// train --bench-steps: times optimiser steps on the scans of --data (all of them train; nothing is
 /// written) and prints each step's latency summary and the process's peak resident memory.
 void bench_train_steps(const TrainRequest& a, const learn::TrainOptions& opt, const NormalsConfig& normals) {
-  std::vector<fs::path> files = list_pcd_files(a.data);
+  std::vector<fs::path> files = data_files(a.data);
   if (a.max_scans > 0 && files.size() > a.max_scans) files.resize(a.max_scans);
-  if (files.empty()) throw InputError("--data " + a.data + ": no PCD scan");
+  if (files.empty()) throw InputError("--data " + data_text(a.data) + ": no PCD scan");
   std::vector<learn::ScanData> train;
   for (const auto& f : files) {
     const PointCloud cloud = read_pcd(f);
@@ -143,7 +158,7 @@ void run_train(const TrainRequest& a) {
     bench_train_steps(a, opt, normals);
     return;
   }
-  if (a.out.empty()) throw InputError("--out: required (the model directory to write)");
+  if (a.out.empty()) throw InputError("-o/--out: required (the model directory to write; run 'trussseg train --help')");
   // A run records beside its checkpoints what its options alone cannot rebuild: the network and its
   // input (a fine-tuned network is its base's, not the defaults'), the normals and the base, so that
   // `--resume` (which takes no --init) continues the same network on the same features and the
@@ -167,9 +182,10 @@ void run_train(const TrainRequest& a) {
                        ") run, not " + a.model + " (" + learn::to_string(features) + ")");
   }
   if (opt.resume) learn::check_resumable(opt, a.out);  // before the slow loading
-  std::vector<fs::path> files = list_pcd_files(a.data);
+  std::vector<fs::path> files = data_files(a.data);
   if (a.max_scans > 0 && files.size() > a.max_scans) files.resize(a.max_scans);
-  if (files.size() < 2) throw InputError("--data " + a.data + ": needs at least 2 scans (training and validation)");
+  if (files.size() < 2)
+    throw InputError("--data " + data_text(a.data) + ": needs at least 2 scans (training and validation)");
   auto [train_idx, val_idx] = learn::split_dataset(files.size(), a.val_split, opt.seed);
   const bool tty = ::isatty(::fileno(stderr));
   std::vector<learn::ScanData> train, val;
@@ -209,14 +225,20 @@ void run_train(const TrainRequest& a) {
   }
   const learn::TrainSummary s = learn::train_model(train, val, opt, a.out, cb);
 
-  nlohmann::json data{{"directory", fs::path(a.data).lexically_normal().filename().string()},
+  // One directory: its name and dataset.json as before; several: a list of each.
+  nlohmann::json dirs = nlohmann::json::array(), datasets = nlohmann::json::array();
+  for (const auto& d : a.data) {
+    dirs.push_back(fs::path(d).lexically_normal().filename().string());
+    datasets.push_back(dataset_description(d));
+  }
+  nlohmann::json data{{"directory", a.data.size() == 1 ? dirs[0] : dirs},
                       {"label_field", a.label_field},
                       {"scans", files.size()},
                       {"train_scans", train.size()},
                       {"val_scans", val.size()},
                       {"val_split", a.val_split},
                       {"points_per_scan_mean", 0},
-                      {"dataset", dataset_description(a.data)}};
+                      {"dataset", a.data.size() == 1 ? datasets[0] : datasets}};
   std::size_t valid = 0;
   for (const auto* set : {&train, &val})
     for (const auto& sc : *set) valid += sc.valid.size();

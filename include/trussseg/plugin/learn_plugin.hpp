@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "trussseg/learn/train_settings.hpp"
 #include "trussseg/plugin/learned_method.hpp"
@@ -17,7 +18,8 @@ namespace trussseg::plugin {
 struct TrainRequest {
   std::string model = "pointnet2";
   std::string features = "VC";
-  std::string data, out, label_field = "label";
+  std::vector<std::string> data;  ///< --data: directories of labelled scans, their scans in order
+  std::string out, label_field = "label";
   std::string init;  ///< model directory to fine-tune from; empty: random initial weights
   double val_split = 0.2;
   int threads = 0;
@@ -39,7 +41,7 @@ struct TrainRequest {
   learn::TrainSettings opt;
 };
 
-inline constexpr int kLearnPluginVersion = 7;
+inline constexpr int kLearnPluginVersion = 8;
 
 /// What the plugin's entry point returns. Both functions throw InputError on bad input.
 struct LearnPlugin {
