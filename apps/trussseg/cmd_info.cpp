@@ -1,7 +1,9 @@
 // `trussseg info FILE.pcd`: what a PCD file holds, for people (text) and scripts (--json).
 // It works on every readable file, empty and all-NaN clouds included, and never needs a label field.
 #include <fstream>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -31,6 +33,8 @@ struct Summary {
   std::map<double, std::uint64_t> labels;  // NaN is kept apart: it breaks the map's ordering
   std::uint64_t nan_labels = 0;
   std::size_t label_bins_dropped = 0;  // distinct values beyond kMaxHistogramBins
+  double label_min = std::numeric_limits<double>::infinity(), label_max = -label_min;
+  std::uint64_t structure_labels = 0;  // points whose label is > 0 (structure)
 };
 
 Summary summarize_file(const std::string& file, const std::string& label_field) {
@@ -58,6 +62,9 @@ Summary summarize_file(const std::string& file, const std::string& label_field) 
         ++s.nan_labels;
         continue;
       }
+      s.label_min = std::min(s.label_min, v);
+      s.label_max = std::max(s.label_max, v);
+      if (v > 0) ++s.structure_labels;
       auto it = s.labels.find(v);
       if (it != s.labels.end()) ++it->second;
       else if (s.labels.size() < kMaxHistogramBins) s.labels.emplace(v, 1);
@@ -75,7 +82,10 @@ std::string num(double v) {
 
 std::string type_name(const FieldSpec& f) { return std::string(1, char(f.kind)); }
 
-void print_text(const Summary& s, const std::string& label_field) {
+// Points with a (non-NaN) label.
+std::uint64_t labelled_points(const Summary& s) { return s.cloud.size() - s.nan_labels; }
+
+void print_text(const Summary& s, const std::string& label_field, bool all_labels) {
   const PointCloud& c = s.cloud;
   std::ostream& o = std::cout;
   o << "file: " << s.file << "\n";
@@ -103,6 +113,18 @@ void print_text(const Summary& s, const std::string& label_field) {
   }
   o << "labels (" << label_field << "): " << s.labels.size() + s.label_bins_dropped + (s.nan_labels > 0)
     << " distinct\n";
+  const std::uint64_t labelled = labelled_points(s);
+  if (labelled > 0) {
+    char pct[32];
+    std::snprintf(pct, sizeof pct, "%.1f", 100.0 * double(s.structure_labels) / double(labelled));
+    o << "label range: " << num(s.label_min) << " to " << num(s.label_max) << "\n";
+    o << "structure (" << label_field << " > 0): " << s.structure_labels << " of " << labelled << " labelled points ("
+      << pct << " %)\n";
+  }
+  if (!all_labels) {
+    if (!s.labels.empty() || s.nan_labels) o << "  (each label's count: --all-labels)\n";
+    return;
+  }
   for (const auto& [v, n] : s.labels) o << "  " << num(v) << ": " << n << "\n";
   if (s.nan_labels) o << "  nan: " << s.nan_labels << "\n";
   if (s.label_bins_dropped) o << "  ... " << s.label_bins_dropped << " more distinct values not listed\n";
@@ -134,6 +156,10 @@ void print_json(const Summary& s, const std::string& label_field) {
     if (s.nan_labels) h["nan"] = s.nan_labels;
     j["labels"] = h;
     j["labels_not_listed"] = s.label_bins_dropped;
+    const std::uint64_t labelled = labelled_points(s);
+    j["label_range"] = labelled > 0 ? json{s.label_min, s.label_max} : json(nullptr);
+    j["structure_points"] = s.structure_labels;
+    j["structure_fraction"] = labelled > 0 ? json(double(s.structure_labels) / double(labelled)) : json(nullptr);
   } else {
     j["labels"] = nullptr;
   }
@@ -199,17 +225,20 @@ void add_info_command(CLI::App& app) {
     std::string file;
     std::string label_field = "label";
     bool json = false;
+    bool all_labels = false;
   };
   auto opt = std::make_shared<Options>();
   cmd->add_option("file", opt->file, "PCD file (ascii, binary or binary_compressed)")->required();
   cmd->add_option("--label-field", opt->label_field, "Field whose values are counted (absent: reported, not an error)")
       ->capture_default_str();
-  cmd->add_flag("--json", opt->json, "Print one JSON object instead of text");
+  cmd->add_flag("--json", opt->json, "Print one JSON object instead of text (it always has every label's count)");
+  cmd->add_flag("--all-labels", opt->all_labels,
+                "Print every label value's count (by default only their number, range and the structure fraction)");
   cmd->callback([opt] {
     if (opt->label_field.empty()) throw InputError("--label-field: empty name");
     const Summary s = summarize_file(opt->file, opt->label_field);
     if (opt->json) print_json(s, opt->label_field);
-    else print_text(s, opt->label_field);
+    else print_text(s, opt->label_field, opt->all_labels);
   });
 
   // Test hook for the scikit-learn peer; the empty group keeps it out of --help.

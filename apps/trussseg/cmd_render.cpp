@@ -1,5 +1,6 @@
 // trussseg render: a PNG picture of a labelled or segmented cloud.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -51,6 +52,10 @@ void add_render_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--point-radius", args->radius, "Disc radius of each point in pixels")->capture_default_str();
   cmd->callback([args] {
+    // PNG is the one format written: any other name would hold PNG bytes under a wrong extension.
+    const std::string ext = std::filesystem::path(args->out).extension().string();
+    if (ext != ".png" && ext != ".PNG")
+      throw InputError("-o " + args->out + ": render writes PNG only (name the file .png)");
     RenderOptions o;
     o.color = parse_render_color(args->color);
     o.view = parse_render_view(args->view);

@@ -1,15 +1,14 @@
 // trussseg simulate: a labelled dataset of simulated LiDAR scans (see sim/dataset.hpp for the layout).
 #include <tbb/global_control.h>
-#include <unistd.h>
 
 #include <charconv>
-#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <optional>
 #include <string>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/sim/bar.hpp"
 #include "trussseg/sim/dataset.hpp"
@@ -48,50 +47,6 @@ void parse_shard(const std::string& s, DatasetOptions& o) {
   o.shard_count = n;
 }
 
-std::string clock_text(double seconds) {
-  const long s = seconds < 0 || seconds > 1e8 ? 0 : static_cast<long>(seconds + 0.5);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
-  return buf;
-}
-
-// A one-line bar on a terminal; plain lines every 10 % otherwise (logs stay readable).
-class Progress {
- public:
-  Progress() : tty_(::isatty(::fileno(stderr)) != 0), start_(std::chrono::steady_clock::now()) {}
-
-  void operator()(const DatasetProgress& p) {
-    const double t = seconds();
-    const std::size_t fresh = p.done - p.resumed;
-    const double rate = t > 0 ? static_cast<double>(fresh) / t : 0.0;
-    const double eta = rate > 0 ? static_cast<double>(p.total - p.done) / rate : 0.0;
-    if (tty_) {
-      if (p.done != p.total && t - last_ < 0.1) return;
-      last_ = t;
-      constexpr int kBar = 30;
-      const int fill = static_cast<int>(kBar * p.done / (p.total ? p.total : 1));
-      std::fprintf(stderr, "\r[%s%s] %zu/%zu scans  %.1f scans/s  ETA %s ", std::string(fill, '#').c_str(),
-                   std::string(kBar - fill, '.').c_str(), p.done, p.total, rate, clock_text(eta).c_str());
-      if (p.done == p.total) std::fprintf(stderr, "\n");
-    } else {
-      const std::size_t decile = p.total ? 10 * p.done / p.total : 10;
-      if (decile <= last_decile_ && p.done != p.total) return;
-      if (p.done == p.total && last_decile_ == 10) return;
-      last_decile_ = decile;
-      std::fprintf(stderr, "simulate: %zu/%zu scans (%zu resumed), %.1f scans/s, ETA %s\n", p.done, p.total, p.resumed,
-                   rate, clock_text(eta).c_str());
-    }
-    std::fflush(stderr);
-  }
-  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
-
- private:
-  bool tty_;
-  std::chrono::steady_clock::time_point start_;
-  double last_ = -1.0;
-  std::size_t last_decile_ = 0;
-};
-
 }  // namespace
 
 void add_simulate_command(CLI::App& app) {
@@ -129,8 +84,9 @@ void add_simulate_command(CLI::App& app) {
     }
     std::optional<tbb::global_control> limit;
     if (args->jobs > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(args->jobs));
-    Progress progress;
-    const DatasetResult r = generate_dataset(o, args->out, [&](const DatasetProgress& p) { progress(p); });
+    Progress progress("simulate", "scans");
+    const DatasetResult r =
+        generate_dataset(o, args->out, [&](const DatasetProgress& p) { progress(p.done, p.total, p.resumed); });
     const double t = progress.seconds();
     std::printf("simulate: %zu scans in %s (%zu written, %zu already there) in %.2f s, %.1f scans/s\n", r.scans.size(),
                 args->out.c_str(), r.written, r.resumed, t, t > 0 ? static_cast<double>(r.written) / t : 0.0);

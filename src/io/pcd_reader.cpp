@@ -16,6 +16,7 @@
 #include <unordered_set>
 #include <string_view>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "trussseg/core/error.hpp"
@@ -93,7 +94,23 @@ class Parser {
   std::size_t pos_ = 0;  // first byte after the header once parse_header returned
 };
 
+// The signatures of the files most often given for a PCD by mistake (a mesh, a bag, a picture),
+// so that the message names the kind of file instead of complaining about its first header line.
+const char* other_format(const std::uint8_t* data, std::size_t size) {
+  static constexpr std::pair<std::string_view, const char*> kSignatures[] = {
+      {"ply\n", "a PLY file"},        {"ply\r\n", "a PLY file"},     {"\x89PNG", "a PNG image"},
+      {"\xff\xd8\xff", "a JPEG image"}, {"#ROSBAG", "a rosbag"},       {"LASF", "a LAS point cloud"},
+      {"\x1f\x8b", "a gzip file"},     {"PK\x03\x04", "a zip file"}, {"%YAML", "a YAML file"},
+      {"\x93NUMPY", "a NumPy array"},  {"\xef\xbb\xbf", nullptr},  // a BOM: left to the header parser
+  };
+  const std::string_view head(reinterpret_cast<const char*>(data), std::min<std::size_t>(size, 8));
+  for (const auto& [magic, what] : kSignatures)
+    if (head.starts_with(magic)) return what;
+  return nullptr;
+}
+
 void Parser::parse_header(Header& h) {
+  if (const char* what = other_format(data_, size_)) fail(std::string(what) + ", not a PCD file");
   std::size_t line_no = 0;
   while (true) {
     if (pos_ >= size_) {

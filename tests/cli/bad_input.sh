@@ -18,6 +18,10 @@ bad() {
 H='FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\n'
 bad empty "empty file" ''
 bad not_pcd "unknown header key" 'hello world\n'
+# Other kinds of file are named: the message says what the file is.
+bad ply_file "a PLY file, not a PCD file" 'ply\nformat ascii 1.0\nelement vertex 0\nend_header\n'
+bad png_file "a PNG image, not a PCD file" '\x89PNG\r\n\x1a\n'
+bad bag_file "a rosbag, not a PCD file" '#ROSBAG V2.0\n'
 bad truncated_header "no DATA" "${H}WIDTH 1\n"
 bad points_mismatch "POINTS 3 does not equal" "${H}WIDTH 2\nHEIGHT 1\nPOINTS 3\nDATA ascii\n1 2 3\n4 5 6\n"
 bad short_binary "truncated" "${H}WIDTH 2\nPOINTS 2\nDATA binary\n\x00\x00\x80\x3f"

@@ -85,8 +85,9 @@ check segment_through_link "$T" segment "$scan" -o "$dir/link.pcd"
 head -c 200 "$dir/target.pcd" | grep -aq '^FIELDS x y z label pred$' || { echo "FAIL link target not written"; fail=1; }
 mkfifo "$dir/out.fifo"
 expect_fail output_fifo "out.fifo: exists and is not a regular file" segment "$scan" -o "$dir/out.fifo"
-expect_fail render_fifo "out.fifo: exists and is not a regular file" render "$scan" -o "$dir/out.fifo"
-[ -p "$dir/out.fifo" ] || { echo "FAIL the FIFO was replaced"; fail=1; }
+mkfifo "$dir/out-fifo.png"  # render writes .png names only
+expect_fail render_fifo "out-fifo.png: exists and is not a regular file" render "$scan" -o "$dir/out-fifo.png"
+[ -p "$dir/out.fifo" ] && [ -p "$dir/out-fifo.png" ] || { echo "FAIL the FIFO was replaced"; fail=1; }
 
 # ---- stale temporaries of a killed segment DIR -o OUT are removed, a live writer's are kept
 mkdir "$dir/segout"

@@ -10,7 +10,37 @@ S="$2"
 has() {
   grep -qxF -- "$2" "$dir/out" || { echo "FAIL $1: no line '$2' in:"; sed 's/^/  | /' "$dir/out"; fail=1; }
 }
-run() { expect_ok "info $*" info "$@"; }
+run() { expect_ok "info $*" info --all-labels "$@"; }
+lacks() {
+  ! grep -qxF -- "$2" "$dir/out" || { echo "FAIL $1: line '$2' should not be printed"; fail=1; }
+}
+
+# By default the labels are summarised: their number, range and the structure fraction, no
+# line per value (a scan with bar labels has hundreds); --all-labels adds those lines.
+expect_ok summary info "$S/tests/data/pcd/written_binary.pcd"
+has summary "labels (label): 3 distinct"
+has summary "label range: 0 to 2"
+has summary "structure (label > 0): 8 of 12 labelled points (66.7 %)"
+lacks summary "  2: 4"
+expect_ok json-summary info --json "$S/tests/data/pcd/written_binary.pcd"
+/usr/bin/python3 -c '
+import json, sys
+j = json.load(open(sys.argv[1]))
+assert j["label_range"] == [0, 2] and j["structure_points"] == 8, j
+assert abs(j["structure_fraction"] - 8 / 12) < 1e-12 and j["labels"] == {"0": 4, "1": 4, "2": 4}, j
+' "$dir/out" || { echo "FAIL json-summary"; fail=1; }
+# Many labels (one per bar face, as simulate writes): still a few lines.
+/usr/bin/python3 -c '
+import sys
+n = 820
+rows = "".join(f"{i} 0 0 {i}\n" for i in range(n))
+open(sys.argv[1], "w").write(f"FIELDS x y z label\nSIZE 4 4 4 4\nTYPE F F F U\nWIDTH {n}\nDATA ascii\n" + rows)
+' "$dir/many.pcd"
+expect_ok many-labels info "$dir/many.pcd"
+has many-labels "labels (label): 820 distinct"
+has many-labels "label range: 0 to 819"
+has many-labels "structure (label > 0): 819 of 820 labelled points (99.9 %)"
+[ "$(wc -l <"$dir/out")" -lt 25 ] || { echo "FAIL many-labels: $(wc -l <"$dir/out") lines"; fail=1; }
 
 for enc in ascii binary binary_compressed; do
   run "$S/tests/data/pcd/written_$enc.pcd"

@@ -113,6 +113,11 @@ expect_fail no_label_field "nope" render "$scan" -o "$dir/x.png" --label-field n
 expect_fail missing_input "missing.pcd" render "$dir/missing.pcd" -o "$dir/x.png"
 expect_fail bad_out_dir "$dir/no/such" render "$scan" -o "$dir/no/such/x.png"
 expect_fail no_out "--out" render "$scan"
+# PNG only: another extension is refused before anything is written, not given PNG bytes.
+for ext in jpg jpeg pdf png.tmp ""; do
+  expect_fail "ext_$ext" "render writes PNG only" render "$scan" -o "$dir/x.$ext"
+  [ -e "$dir/x.$ext" ] && { echo "FAIL ext_$ext: wrote $dir/x.$ext"; fail=1; }
+done
 [ -e "$dir/x.png" ] && { echo "FAIL: a failed render left an output"; fail=1; }
 
 exit $fail
