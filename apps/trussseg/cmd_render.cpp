@@ -1,4 +1,4 @@
-// trussseg render: a PNG picture of a labelled or segmented cloud.
+// trussseg render: a PNG picture of a labelled or segmented cloud, framed, with its file name, numbers and legend.
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -23,6 +23,7 @@ struct RenderArgs {
   std::string pred_field = "pred";
   std::string up = "auto";
   float radius = 1.5f;
+  bool plain = false;
 };
 
 void parse_size(const std::string& s, RenderOptions& o) {
@@ -51,6 +52,8 @@ void add_render_command(CLI::App& app) {
                   "Up axis of the cloud: auto (normal of the terrain plane) | x | y | z | -x | -y | -z")
       ->capture_default_str();
   cmd->add_option("--point-radius", args->radius, "Disc radius of each point in pixels")->capture_default_str();
+  cmd->add_flag("--plain", args->plain,
+                "The points alone: no frame, file name, numbers (points; IoU, P, R, F1 with label and pred) or legend");
   cmd->callback([args] {
     // PNG is the one format written: any other name would hold PNG bytes under a wrong extension.
     const std::string ext = std::filesystem::path(args->out).extension().string();
@@ -68,6 +71,7 @@ void add_render_command(CLI::App& app) {
     RgbImage image;
     try {
       image = render_cloud(cloud, o);
+      if (!args->plain) annotate_render(image, cloud, o, {std::filesystem::path(args->cloud).filename().string()});
     } catch (const InputError& e) {
       throw InputError(args->cloud + ": " + e.what());
     }

@@ -3,13 +3,17 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
+#include <string>
 #include <vector>
 
 #include "trussseg/core/coordinates.hpp"
 #include "trussseg/core/error.hpp"
+#include "trussseg/eval/metrics.hpp"
 
 namespace trussseg {
 namespace {
@@ -70,7 +74,119 @@ Frame make_frame(const std::vector<Eigen::Vector3f>& pts, const Eigen::Vector3f&
   return f;
 }
 
+// A 5 x 7 bitmap font (the HD44780's), one byte per row, bit 4 leftmost.
+struct Glyph {
+  char c;
+  std::uint8_t rows[7];
+};
+constexpr Glyph kFont[] = {
+    {' ', {0, 0, 0, 0, 0, 0, 0}},
+    {'0', {0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E}}, {'1', {0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E}},
+    {'2', {0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F}}, {'3', {0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E}},
+    {'4', {0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02}}, {'5', {0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E}},
+    {'6', {0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E}}, {'7', {0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08}},
+    {'8', {0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E}}, {'9', {0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C}},
+    {'A', {0x0E, 0x11, 0x11, 0x11, 0x1F, 0x11, 0x11}}, {'B', {0x1E, 0x11, 0x11, 0x1E, 0x11, 0x11, 0x1E}},
+    {'C', {0x0E, 0x11, 0x10, 0x10, 0x10, 0x11, 0x0E}}, {'D', {0x1C, 0x12, 0x11, 0x11, 0x11, 0x12, 0x1C}},
+    {'E', {0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x1F}}, {'F', {0x1F, 0x10, 0x10, 0x1E, 0x10, 0x10, 0x10}},
+    {'G', {0x0E, 0x11, 0x10, 0x17, 0x11, 0x11, 0x0F}}, {'H', {0x11, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11}},
+    {'I', {0x0E, 0x04, 0x04, 0x04, 0x04, 0x04, 0x0E}}, {'J', {0x07, 0x02, 0x02, 0x02, 0x02, 0x12, 0x0C}},
+    {'K', {0x11, 0x12, 0x14, 0x18, 0x14, 0x12, 0x11}}, {'L', {0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1F}},
+    {'M', {0x11, 0x1B, 0x15, 0x15, 0x11, 0x11, 0x11}}, {'N', {0x11, 0x11, 0x19, 0x15, 0x13, 0x11, 0x11}},
+    {'O', {0x0E, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E}}, {'P', {0x1E, 0x11, 0x11, 0x1E, 0x10, 0x10, 0x10}},
+    {'Q', {0x0E, 0x11, 0x11, 0x11, 0x15, 0x12, 0x0D}}, {'R', {0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11}},
+    {'S', {0x0F, 0x10, 0x10, 0x0E, 0x01, 0x01, 0x1E}}, {'T', {0x1F, 0x04, 0x04, 0x04, 0x04, 0x04, 0x04}},
+    {'U', {0x11, 0x11, 0x11, 0x11, 0x11, 0x11, 0x0E}}, {'V', {0x11, 0x11, 0x11, 0x11, 0x11, 0x0A, 0x04}},
+    {'W', {0x11, 0x11, 0x11, 0x15, 0x15, 0x15, 0x0A}}, {'X', {0x11, 0x11, 0x0A, 0x04, 0x0A, 0x11, 0x11}},
+    {'Y', {0x11, 0x11, 0x11, 0x0A, 0x04, 0x04, 0x04}}, {'Z', {0x1F, 0x01, 0x02, 0x04, 0x08, 0x10, 0x1F}},
+    {'.', {0, 0, 0, 0, 0, 0x0C, 0x0C}},                {',', {0, 0, 0, 0, 0x0C, 0x04, 0x08}},
+    {':', {0, 0x0C, 0x0C, 0, 0x0C, 0x0C, 0}},          {'%', {0x18, 0x19, 0x02, 0x04, 0x08, 0x13, 0x03}},
+    {'/', {0, 0x01, 0x02, 0x04, 0x08, 0x10, 0}},       {'-', {0, 0, 0, 0x1F, 0, 0, 0}},
+    {'_', {0, 0, 0, 0, 0, 0, 0x1F}},                   {'(', {0x02, 0x04, 0x08, 0x08, 0x08, 0x04, 0x02}},
+    {')', {0x08, 0x04, 0x02, 0x02, 0x02, 0x04, 0x08}}, {'=', {0, 0, 0x1F, 0, 0x1F, 0, 0}},
+    {'+', {0, 0x04, 0x04, 0x1F, 0x04, 0x04, 0}},       {'?', {0x0E, 0x11, 0x01, 0x02, 0x04, 0, 0x04}},
+};
+constexpr Rgb kInk{40, 40, 40};
+
+const Glyph& glyph(char c) {
+  const char u = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  for (const auto& g : kFont)
+    if (g.c == u) return g;
+  return kFont[std::size(kFont) - 1];  // '?'
+}
+
+void fill(RgbImage& img, int x0, int y0, int w, int h, const Rgb& c) {
+  for (int y = std::max(0, y0); y < std::min(img.height, y0 + h); ++y)
+    for (int x = std::max(0, x0); x < std::min(img.width, x0 + w); ++x)
+      for (int k = 0; k < 3; ++k) img.at(x, y)[k] = static_cast<std::uint8_t>(c[k]);
+}
+
+// Text at (x, y) (top left) on a white box with a margin of one scaled pixel; returns its width.
+int draw_text(RgbImage& img, int x, int y, const std::string& text, int s) {
+  const int advance = 6 * s, width = advance * static_cast<int>(text.size()) + s;
+  fill(img, x - s, y - s, width + s, 9 * s, {kPaper, kPaper, kPaper});
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const Glyph& g = glyph(text[i]);
+    for (int r = 0; r < 7; ++r)
+      for (int b = 0; b < 5; ++b)
+        if (g.rows[r] & (0x10 >> b)) fill(img, x + int(i) * advance + b * s, y + r * s, s, s, kInk);
+  }
+  return width;
+}
+
+std::string percent(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f %%", 100.0 * v);
+  return buf;
+}
+
 }  // namespace
+
+void annotate_render(RgbImage& img, const PointCloud& cloud, const RenderOptions& o, const RenderAnnotation& a) {
+  const int s = std::max(1, std::min(img.width, img.height) / 320);  // 6 px per character at 320 x 240
+  // The frame: a line of ink round the view.
+  fill(img, 0, 0, img.width, s, kInk);
+  fill(img, 0, img.height - s, img.width, s, kInk);
+  fill(img, 0, 0, s, img.height, kInk);
+  fill(img, img.width - s, 0, s, img.height, kInk);
+  const int line = 10 * s, x = 3 * s;
+  int y = 3 * s;
+  draw_text(img, x, y, a.title, s);
+  y += line;
+  const auto points = cloud.positions();
+  std::size_t valid = 0;
+  for (const auto& p : points) valid += is_valid(p);
+  std::string numbers = std::to_string(valid) + " points";
+  const Field* pred = cloud.find(o.pred_field);
+  if (cloud.find(o.label_field) && pred) {
+    const std::vector<std::int8_t> truth = structure_truth(cloud, o.label_field);
+    std::vector<std::uint8_t> guess(cloud.size());
+    for (std::size_t i = 0; i < guess.size(); ++i) guess[i] = pred->get(i) >= 0.5;
+    const Metrics m = metrics(confusion(truth, guess));
+    numbers += "  IoU " + percent(m.iou) + "  P " + percent(m.precision) + "  R " + percent(m.recall) + "  F1 " +
+               percent(m.f1);
+  }
+  draw_text(img, x, y, numbers, s);
+
+  // The legend, bottom left: a swatch and a name per colour.
+  std::vector<std::pair<Rgb, std::string>> legend;
+  switch (o.color) {
+    case RenderColor::Label: legend = {{kStructure, "structure (label)"}, {kBackground, "background"}}; break;
+    case RenderColor::Pred: legend = {{kStructure, "structure (pred)"}, {kBackground, "background"}}; break;
+    case RenderColor::Confusion:
+      legend = {{kTruePositive, "TP"}, {kFalsePositive, "FP"}, {kFalseNegative, "FN"}, {kTrueNegative, "TN"}};
+      break;
+    case RenderColor::Height: legend = {{ramp(0), "low"}, {ramp(0.5f), "height"}, {ramp(1), "high"}}; break;
+  }
+  int lx = x;
+  const int ly = img.height - 3 * s - 7 * s;
+  for (const auto& [colour, name] : legend) {
+    fill(img, lx - s, ly - s, 9 * s, 9 * s, {kPaper, kPaper, kPaper});
+    fill(img, lx, ly, 7 * s, 7 * s, colour);
+    lx += 8 * s;
+    lx += draw_text(img, lx, ly, name, s) + 3 * s;
+  }
+}
 
 RenderColor parse_render_color(const std::string& name, const std::string& what) {
   if (name == "label") return RenderColor::Label;

@@ -56,7 +56,8 @@ scan="$dir/d/00000.pcd"
 
 for color in label height; do
   for view in perspective top side; do
-    if ! "$T" render "$scan" -o "$dir/$color-$view.png" --color "$color" --view "$view" --size 320,240 2>"$dir/err"; then
+    if ! "$T" render "$scan" -o "$dir/$color-$view.png" --color "$color" --view "$view" --size 320,240 --plain \
+      2>"$dir/err"; then
       echo "FAIL $color/$view: $(cat "$dir/err")"
       fail=1
     elif ! is_png "$dir/$color-$view.png"; then
@@ -93,15 +94,52 @@ PCD
 # 9-pixel disc (radius 1.5 px); the TP at z = 1 hides the TN under it. Confusion: TP twice, FP and
 # FN once, no TN. Labels: three structure spots (the point above wins), one background.
 # Prediction: three structure spots (pred 1 on top, at (1, 0) and at (0, 1)), one background.
-"$T" render "$dir/pred.pcd" -o "$dir/confusion.png" --color confusion --view top --up z --size 200,160 2>"$dir/err" &&
+"$T" render "$dir/pred.pcd" -o "$dir/confusion.png" --color confusion --view top --up z --size 200,160 --plain 2>"$dir/err" &&
   colours "$dir/confusion.png" 200 160 tp=18 fp=9 fn=9 tn=0 || { echo "FAIL confusion: $(cat "$dir/err")"; fail=1; }
-"$T" render "$dir/pred.pcd" -o "$dir/label.png" --color label --view top --up z --size 200,160 2>"$dir/err" &&
+"$T" render "$dir/pred.pcd" -o "$dir/label.png" --color label --view top --up z --size 200,160 --plain 2>"$dir/err" &&
   colours "$dir/label.png" 200 160 structure=27 background=9 || { echo "FAIL label: $(cat "$dir/err")"; fail=1; }
-"$T" render "$dir/pred.pcd" -o "$dir/pred.png" --color pred --view top --up z --size 200,160 2>"$dir/err" &&
+"$T" render "$dir/pred.pcd" -o "$dir/pred.png" --color pred --view top --up z --size 200,160 --plain 2>"$dir/err" &&
   colours "$dir/pred.png" 200 160 structure=27 background=9 || { echo "FAIL pred: $(cat "$dir/err")"; fail=1; }
 # In perspective the spots may overlap; every drawn pixel is still one of the four classes.
-"$T" render "$dir/pred.pcd" -o "$dir/confusion-persp.png" --color confusion --up z --size 320,240 2>"$dir/err" &&
+"$T" render "$dir/pred.pcd" -o "$dir/confusion-persp.png" --color confusion --up z --size 320,240 --plain 2>"$dir/err" &&
   colours "$dir/confusion-persp.png" 320 240 tp=+ fp=+ fn tn || { echo "FAIL confusion perspective: $(cat "$dir/err")"; fail=1; }
+
+# Without --plain: a frame of ink round the view, the file name and the cloud's numbers on top (ink
+# on white), the colour mode's legend at the bottom left (swatches in the palette's own colours).
+# The title must be the cloud's file name: the rows of its glyphs are compared with a second picture
+# of a copy under another name, which differs there and nowhere else.
+cp "$dir/pred.pcd" "$dir/other-name.pcd"
+for c in confusion label; do
+  expect_ok "annotated_$c" render "$dir/pred.pcd" -o "$dir/annotated-$c.png" --color "$c" --view top --up z --size 320,240
+done
+expect_ok annotated_other render "$dir/other-name.pcd" -o "$dir/annotated-other.png" --color confusion --view top --up z \
+  --size 320,240
+$py - "$dir/annotated-confusion.png" "$dir/annotated-label.png" "$dir/annotated-other.png" <<'PY' || fail=1
+import sys
+import png
+def read(path):
+    w, h, rows, _ = png.Reader(filename=path).asRGB8()
+    rows = [list(r) for r in rows]
+    return w, h, [[tuple(r[3 * x:3 * x + 3]) for x in range(w)] for r in rows]
+ink = (40, 40, 40)
+w, h, conf = read(sys.argv[1])
+assert (w, h) == (320, 240), (w, h)
+for x, y in ((0, 0), (w - 1, 0), (0, h - 1), (w - 1, h - 1), (w // 2, 0), (0, h // 2)):
+    assert conf[y][x] == ink, ("frame", x, y, conf[y][x])
+title = [p for row in conf[3:10] for p in row[3:100]]
+numbers = [p for row in conf[13:20] for p in row[3:300]]
+assert title.count(ink) > 20 and numbers.count(ink) > 50, "no title or numbers"
+assert all(p in (ink, (255, 255, 255)) for p in title + numbers), "text is not ink on white"
+legend = [p for row in conf[h - 10:h - 3] for p in row[3:200]]
+for name, colour in (("TP", (40, 185, 60)), ("FP", (225, 35, 35)), ("FN", (45, 85, 235)), ("TN", (175, 175, 175))):
+    assert legend.count(colour) >= 49, (name, legend.count(colour))
+_, _, label = read(sys.argv[2])
+legend = [p for row in label[h - 10:h - 3] for p in row[3:200]]
+assert legend.count((255, 140, 20)) >= 49 and legend.count((120, 150, 135)) >= 49, "label legend"
+_, _, other = read(sys.argv[3])
+differ = [y for y in range(h) if conf[y] != other[y]]
+assert differ and min(differ) >= 2 and max(differ) <= 11, ("the title rows", differ[:3], differ[-3:])
+PY
 
 expect_fail no_pred "pred" render "$scan" -o "$dir/x.png" --color confusion
 expect_fail bad_color "--color" render "$scan" -o "$dir/x.png" --color rainbow

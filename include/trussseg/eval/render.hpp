@@ -40,6 +40,19 @@ struct RenderOptions {
 /// Throws InputError if the cloud has no finite point or lacks the fields the colour mode needs.
 RgbImage render_cloud(const PointCloud& cloud, const RenderOptions& options);
 
+/// What annotate_render() writes on a picture.
+struct RenderAnnotation {
+  std::string title;  ///< first line, top left (the CLI: the cloud's file name)
+};
+
+/// Draws on a picture render_cloud() made of `cloud` with `options`: a frame round the view, the
+/// title, a line of the cloud's numbers (points; with both the label and the prediction field,
+/// IoU, precision, recall and F1 of the structure class, as `evaluate` computes them) and a
+/// legend of the colour mode's colours, each on a white box, in a bitmap font scaled with the
+/// image. Text is upper case; characters outside the font are drawn as '?'.
+void annotate_render(RgbImage& image, const PointCloud& cloud, const RenderOptions& options,
+                     const RenderAnnotation& annotation);
+
 /// "label" | "pred" | "confusion" | "height"; throws InputError naming `what`.
 RenderColor parse_render_color(const std::string& name, const std::string& what = "--color");
 /// "perspective" | "top" | "side"; throws InputError naming `what`.
