@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "data_dirs.hpp"
 #include "methods.hpp"
+#include "progress.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/eval/report.hpp"
 #include "trussseg/io/atomic_file.hpp"
@@ -104,6 +105,8 @@ void run(const EvaluateOptions& o) {
     reports[k].variant = method_variant(method) + (several ? ":threshold=" + thresholds[k] : "");
     reports[k].data = o.data;
   }
+  Progress progress("evaluate", "clouds");  // on stderr: the table and reports stay on stdout
+  std::size_t done = 0;
   for (const auto& [set, f] : files) {
     const PointCloud cloud = read_pcd(f);
     require_valid_points(cloud, f.string());
@@ -126,6 +129,7 @@ void run(const EvaluateOptions& o) {
       e.counts = confusion(truth, k == 0 ? decision.pred : decision.more_pred[k - 1]);
       reports[k].clouds.push_back(e);
     }
+    progress(++done, files.size(), 0);
   }
   const double rss = peak_rss_mb();
   for (std::size_t k = 0; k < reports.size(); ++k) {

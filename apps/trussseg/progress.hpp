@@ -47,8 +47,9 @@ class Progress {
       if (decile <= last_decile_ && done != total) return;
       if (done == total && last_decile_ == 10) return;
       last_decile_ = decile;
-      std::fprintf(stderr, "%s: %zu/%zu %s (%zu resumed), %.1f %s/s, ETA %s\n", command_.c_str(), done, total, unit,
-                   resumed, rate, unit, clock_text(eta).c_str());
+      const std::string kept = resumed ? " (" + std::to_string(resumed) + " resumed)" : "";
+      std::fprintf(stderr, "%s: %zu/%zu %s%s, %.1f %s/s, ETA %s\n", command_.c_str(), done, total, unit, kept.c_str(),
+                   rate, unit, clock_text(eta).c_str());
     }
     std::fflush(stderr);
   }
