@@ -46,6 +46,15 @@ float percentile(std::vector<float> v, float q) {
   return v[k];
 }
 
+// As percentile(), rounding the rank up: a small cloud keeps its largest value (2 points: both).
+float percentile_above(std::vector<float> v, float q) {
+  if (v.empty()) return 0.0f;
+  const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<float>(v.size() - 1)));
+  const std::size_t k = std::min(v.size() - 1, rank);
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+
 struct Frame {
   Eigen::Vector3f up, e1, e2;
 };
@@ -316,13 +325,15 @@ RgbImage render_cloud(const PointCloud& cloud, const RenderOptions& o) {
     const Eigen::Vector3f ax = fr.e1;
     const Eigen::Vector3f ay = o.view == RenderView::Top ? fr.e2 : fr.up;
     const Eigen::Vector3f toward_viewer = o.view == RenderView::Top ? fr.up : Eigen::Vector3f(-fr.e2);
-    float x0 = std::numeric_limits<float>::max(), x1 = -x0, y0 = x0, y1 = -x0;
-    for (const auto& p : pts) {
-      x0 = std::min(x0, p.dot(ax));
-      x1 = std::max(x1, p.dot(ax));
-      y0 = std::min(y0, p.dot(ay));
-      y1 = std::max(y1, p.dot(ay));
+    // Framed on the points' 1st to 99th percentile along each image axis: a few far returns (a
+    // tree at 30 m, a stray ray) no longer shrink the structure to a strip in an empty frame.
+    std::vector<float> xs(pts.size()), ys(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      xs[i] = pts[i].dot(ax);
+      ys[i] = pts[i].dot(ay);
     }
+    const float x0 = percentile(xs, 0.01f), x1 = percentile_above(xs, 0.99f);
+    const float y0 = percentile(ys, 0.01f), y1 = percentile_above(ys, 0.99f);
     const float scale = 0.94f * std::min(W / std::max(1e-6f, x1 - x0), H / std::max(1e-6f, y1 - y0));
     const float cx = (x0 + x1) / 2, cy = (y0 + y1) / 2;
     for (std::size_t i = 0; i < pts.size(); ++i)
