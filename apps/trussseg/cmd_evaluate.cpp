@@ -25,7 +25,7 @@ namespace {
 struct EvaluateOptions {
   MethodOptions method;
   std::vector<std::string> data;  ///< one or more directories, scored as one set
-  std::vector<std::string> out;  ///< -o: reports, .json and/or .csv
+  std::vector<std::string> out;   ///< -o: reports, .json and/or .csv
   std::string json, csv, label_field = "label";
   std::size_t limit = 0;
   bool per_cloud = false;
@@ -94,7 +94,8 @@ void run(const EvaluateOptions& o) {
   if (several)
     for (const auto* path : {&o.json, &o.csv})
       if (!path->empty() && path->find(kThresholdPlaceholder) == std::string::npos)
-        throw InputError("-o " + *path + ": several thresholds need {threshold} in the file name, one file per threshold");
+        throw InputError("-o " + *path +
+                         ": several thresholds need {threshold} in the file name, one file per threshold");
   const auto files = list_clouds(o);
   const CloudSegmenter segment = make_segmenter(method);
 
@@ -155,11 +156,12 @@ void run(const EvaluateOptions& o) {
 
 void add_evaluate_command(CLI::App& app) {
   auto options = std::make_shared<EvaluateOptions>();
-  auto* cmd = app.add_subcommand("evaluate", "Evaluate a method on a labelled dataset: precision, recall, F1, IoU, latency, memory");
+  auto* cmd = app.add_subcommand(
+      "evaluate", "Evaluate a method on a labelled dataset: precision, recall, F1, IoU, latency, memory");
   add_method_options(*cmd, options->method);
   cmd->add_option("--data", options->data,
-                 "directories of labelled PCD files (several: one set, e.g. the worlds of a split; the mean and "
-                 "pooled metrics are over all their clouds, the JSON's `sets` has each directory's)")
+                  "directories of labelled PCD files (several: one set, e.g. the worlds of a split; the mean and "
+                  "pooled metrics are over all their clouds, the JSON's `sets` has each directory's)")
       ->required();
   cmd->add_option("-o,--out", options->out,
                   "write the report to FILE.json (JSON) and/or FILE.csv (one row per cloud); {threshold} in the "
@@ -168,7 +170,8 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("--csv", options->csv)->group("");
   cmd->add_option("--label-field", options->label_field, "ground-truth field (structure = value > 0)")
       ->capture_default_str();
-  cmd->add_option("--limit", options->limit, "evaluate only the first N clouds of each directory (0 = all)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--limit", options->limit, "evaluate only the first N clouds of each directory (0 = all)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--per-cloud", options->per_cloud, "print a row per cloud");
   cmd->callback([options] {
     route_outputs(options->out, {{".json", &options->json}, {".csv", &options->csv}});

@@ -1,9 +1,9 @@
 // `trussseg info FILE.pcd`: what a PCD file holds, for people (text) and scripts (--json).
 // It works on every readable file, empty and all-NaN clouds included, and never needs a label field.
-#include <fstream>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -145,7 +145,8 @@ void print_json(const Summary& s, const std::string& label_field) {
   j["nan_points"] = s.nan_points;
   j["fields"] = json::array();
   for (const auto& f : c.fields)
-    j["fields"].push_back({{"name", f.spec.name}, {"type", type_name(f.spec)}, {"size", f.spec.size}, {"count", f.spec.count}});
+    j["fields"].push_back(
+        {{"name", f.spec.name}, {"type", type_name(f.spec)}, {"size", f.spec.size}, {"count", f.spec.count}});
   if (s.has_bbox) j["bbox"] = {{"min", {s.lo.x(), s.lo.y(), s.lo.z()}}, {"max", {s.hi.x(), s.hi.y(), s.hi.z()}}};
   else j["bbox"] = nullptr;
   j["label_field"] = label_field;

@@ -39,7 +39,8 @@ void parse_size(const std::string& s, RenderOptions& o) {
 
 void add_render_command(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
-  auto* cmd = app.add_subcommand("render", "Draw a cloud into a PNG, coloured by label, prediction, confusion or height");
+  auto* cmd =
+      app.add_subcommand("render", "Draw a cloud into a PNG, coloured by label, prediction, confusion or height");
   cmd->add_option("cloud", args->cloud, "Input PCD file")->required();
   cmd->add_option("-o,--out", args->out, "Output PNG file (written atomically)")->required();
   cmd->add_option("--color", args->color, "label | pred | confusion (TP green, FP red, FN blue, TN grey) | height")

@@ -56,8 +56,8 @@ nlohmann::json settings(const SegmentOptions& o) {
     return std::to_string(std::hash<std::string>{}(read_text_file(file, "file")));
   };
   const MethodOptions& m = o.method;
-  nlohmann::json s{{"program", std::string("trussseg ") + kVersion}, {"variant", method_variant(m)},
-                   {"encoding", o.encoding}};
+  nlohmann::json s{
+      {"program", std::string("trussseg ") + kVersion}, {"variant", method_variant(m)}, {"encoding", o.encoding}};
   if (m.method == "learned") {
     s["threshold"] = m.learned.threshold;
     s["model"] = content((fs::path(m.learned.model_dir) / "model.json").string());
@@ -121,10 +121,11 @@ void segment_directory(const SegmentOptions& o, const fs::path& in, const fs::pa
     progress(i + 1, files.size(), kept);
   }
   const double t = progress.seconds();
-  std::printf("segment: %zu clouds in %s (%zu segmented, %zu already there), %.1f %% of their points structure, "
-              "%.2f s\n",
-              files.size(), out.string().c_str(), files.size() - kept, kept,
-              total.points ? 100.0 * double(total.structure) / double(total.points) : 0.0, t);
+  std::printf(
+      "segment: %zu clouds in %s (%zu segmented, %zu already there), %.1f %% of their points structure, "
+      "%.2f s\n",
+      files.size(), out.string().c_str(), files.size() - kept, kept,
+      total.points ? 100.0 * double(total.structure) / double(total.points) : 0.0, t);
 }
 
 void run(const SegmentOptions& o) {

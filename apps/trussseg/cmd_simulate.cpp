@@ -52,14 +52,19 @@ void parse_shard(const std::string& s, DatasetOptions& o) {
 void add_simulate_command(CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
   auto* cmd = app.add_subcommand("simulate", "Simulate labelled LiDAR scans of a scene into a directory of PCD files");
-  cmd->add_option("--scene", args->scene, "Scene preset (" + join_names(scene_preset_names()) + ") or YAML file")->capture_default_str();
-  cmd->add_option("--sensor", args->sensor, "Sensor preset (" + join_names(sensor_preset_names()) + ") or YAML file")->capture_default_str();
+  cmd->add_option("--scene", args->scene, "Scene preset (" + join_names(scene_preset_names()) + ") or YAML file")
+      ->capture_default_str();
+  cmd->add_option("--sensor", args->sensor, "Sensor preset (" + join_names(sensor_preset_names()) + ") or YAML file")
+      ->capture_default_str();
   cmd->add_option("--count", args->count, "Number of scans in the dataset (all shards together)")->required();
   add_out_option(*cmd, args->out, "Output directory (created; existing valid scans are kept: resume)")->required();
-  cmd->add_option("--seed", args->seed, "Dataset seed: every scan derives from (seed, index) alone")->capture_default_str();
-  cmd->add_option("--jobs", args->jobs, "Worker threads (0 = all cores); never changes the output")->capture_default_str();
+  cmd->add_option("--seed", args->seed, "Dataset seed: every scan derives from (seed, index) alone")
+      ->capture_default_str();
+  cmd->add_option("--jobs", args->jobs, "Worker threads (0 = all cores); never changes the output")
+      ->capture_default_str();
   cmd->add_flag("--unorganized", args->unorganized, "Drop no-return rays and write HEIGHT 1 clouds");
-  cmd->add_option("--encoding", args->encoding, "PCD encoding: binary | binary_compressed | ascii")->capture_default_str();
+  cmd->add_option("--encoding", args->encoding, "PCD encoding: binary | binary_compressed | ascii")
+      ->capture_default_str();
   cmd->add_option("--shard", args->shard, "Write only scans with index % N == I (I/N, 0-based)")->capture_default_str();
   cmd->add_option("--label-mode", args->label_mode, "Override the scene's structure labels: face | bar");
   cmd->add_flag("--force", args->force,
@@ -83,7 +88,8 @@ void add_simulate_command(CLI::App& app) {
       if (o.scene.random_bars) o.scene.random_bars->labels = mode;
     }
     std::optional<tbb::global_control> limit;
-    if (args->jobs > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(args->jobs));
+    if (args->jobs > 0)
+      limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(args->jobs));
     Progress progress("simulate", "scans");
     const DatasetResult r =
         generate_dataset(o, args->out, [&](const DatasetProgress& p) { progress(p.done, p.total, p.resumed); });

@@ -9,11 +9,14 @@ namespace trussseg::cli {
 
 void add_train_command(CLI::App& app) {
   auto args = std::make_shared<TrainRequest>();
-  auto* cmd = app.add_subcommand("train", "Train a learned segmenter (PointNet, PointNet++, MinkUNet34C, Point Transformer V3) on labelled PCD scans");
+  auto* cmd = app.add_subcommand(
+      "train",
+      "Train a learned segmenter (PointNet, PointNet++, MinkUNet34C, Point Transformer V3) on labelled PCD scans");
   cmd->add_option("--model", args->model, "pointnet | pointnet2 | minkunet34c | ptv3")->required();
   cmd->add_option("--features", args->features, "input features from V (xyz), N (normal), C (curvature)")
       ->capture_default_str();
-  cmd->add_option("--data", args->data, "directories of labelled PCD scans (their scans in order, as one set)")->required();
+  cmd->add_option("--data", args->data, "directories of labelled PCD scans (their scans in order, as one set)")
+      ->required();
   add_out_option(*cmd, args->out, "model directory to write (required unless --bench-steps)");
   cmd->add_option("--label-field", args->label_field, "label field (> 0 = structure)")->capture_default_str();
   cmd->add_option("--val-split", args->val_split, "fraction of scans held out for validation")->capture_default_str();
@@ -39,8 +42,10 @@ void add_train_command(CLI::App& app) {
                   "whole scans)")
       ->capture_default_str();
   cmd->add_option("--voxel", args->voxel, "minkunet34c, ptv3: voxel (grid cell) side in metres")->capture_default_str();
-  cmd->add_option("--lr", args->opt.lr, "Adam's initial learning rate (ptv3: AdamW's one-cycle peak, default 0.002)")->capture_default_str();
-  cmd->add_flag("--small", args->small, "ptv3: the CPU-sized configuration (docs/results/ptv3.md) instead of the paper's");
+  cmd->add_option("--lr", args->opt.lr, "Adam's initial learning rate (ptv3: AdamW's one-cycle peak, default 0.002)")
+      ->capture_default_str();
+  cmd->add_flag("--small", args->small,
+                "ptv3: the CPU-sized configuration (docs/results/ptv3.md) instead of the paper's");
   cmd->add_option("--early-stop", args->opt.early_stop, "epochs without validation improvement before stopping")
       ->capture_default_str();
   cmd->add_option("--jitter", args->opt.jitter, "augmentation: coordinate noise sigma in metres (0 = off)")
@@ -49,16 +54,20 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--radius-scale", args->radius_scale, "pointnet2: multiplies the ball radii 0.1/0.2/0.4/0.8 m")
       ->capture_default_str();
   cmd->add_option("--normals-k", args->normals_k, "neighbours for normals and curvature")->capture_default_str();
-  cmd->add_option("--max-scans", args->max_scans, "use only the first N scans of --data, all directories together (0 = all)")->capture_default_str();
+  cmd->add_option("--max-scans", args->max_scans,
+                  "use only the first N scans of --data, all directories together (0 = all)")
+      ->capture_default_str();
   cmd->add_option("--device", args->opt.device, "cpu | cuda | cuda:N")->capture_default_str();
   cmd->add_option("--threads", args->threads, "libtorch threads (0 = one per core)")->capture_default_str();
   cmd->add_option("--seed", args->opt.seed, "seed of weights, split, sampling and augmentation")->capture_default_str();
   cmd->add_flag("--resume", args->opt.resume,
-               "continue an interrupted training in --out, with its own architecture, sample size, normals "
-               "and base model (run.json there); the other training options must be as before");
-  cmd->add_option("--init", args->init, "fine-tune: start from the weights of this trained model directory "
-                                        "(same --model and --features; its architecture and normals are kept, and its sample size and block unless "
-                                        "--points or --block is given)");
+                "continue an interrupted training in --out, with its own architecture, sample size, normals "
+                "and base model (run.json there); the other training options must be as before");
+  cmd->add_option(
+      "--init", args->init,
+      "fine-tune: start from the weights of this trained model directory "
+      "(same --model and --features; its architecture and normals are kept, and its sample size and block unless "
+      "--points or --block is given)");
   cmd->add_option("--bench-steps", args->bench_steps,
                   "time N optimiser steps (after one warm-up) on the scans of --data, print their latency and the "
                   "peak memory, write nothing (Table 4; with --init the model's own architecture, points and block)")

@@ -34,7 +34,8 @@ Eigen::Matrix<T, 3, 1> triple(const std::string& text, const std::string& option
   std::size_t pos = 0;
   for (int k = 0; k < 3; ++k) {
     const std::size_t end = k < 2 ? text.find(',', pos) : text.size();
-    if (end == std::string::npos) throw InputError(option + ": expected three comma-separated numbers, got '" + text + "'");
+    if (end == std::string::npos)
+      throw InputError(option + ": expected three comma-separated numbers, got '" + text + "'");
     const char* first = text.data() + pos;
     const char* last = text.data() + end;
     T value{};
@@ -100,10 +101,8 @@ void run(const TrussOptions& o) {
   line.precision(4);
   const Eigen::Vector3f extent = t.bounds.sizes();
   line << "truss: " << to_string(p.layout) << ", ";
-  if (p.layout == TrussLayout::Tower)
-    line << p.cells.z() << " levels";
-  else
-    line << p.cells.x() << "x" << p.cells.y() << "x" << p.cells.z() << " cells";
+  if (p.layout == TrussLayout::Tower) line << p.cells.z() << " levels";
+  else line << p.cells.x() << "x" << p.cells.y() << "x" << p.cells.z() << " cells";
   line << ", " << extent.x() << " x " << extent.y() << " x " << extent.z() << " m, " << t.bars.size() << " bars, "
        << t.label_count << " labels (" << to_string(p.labels) << "), " << t.mesh.triangle_count() << " triangles";
   std::cout << line.str() << "\n";
@@ -120,7 +119,8 @@ void add_truss_command(CLI::App& app) {
                   "rounded to whole bars per axis");
   cmd->add_option("--cells", o->cells, "NX,NY,NZ cells per axis (instead of --size; tower: NZ levels)");
   cmd->add_option("--bar-length", o->bar_length, "node spacing (m)")->capture_default_str();
-  cmd->add_option("--bar-width", o->bar_width, "section side / tube diameter / angle leg width (m)")->capture_default_str();
+  cmd->add_option("--bar-width", o->bar_width, "section side / tube diameter / angle leg width (m)")
+      ->capture_default_str();
   cmd->add_option("--profile", o->profile, "box | tube | angle")->capture_default_str();
   cmd->add_option("--thickness", o->thickness, "angle profile: leg thickness (m)")->capture_default_str();
   cmd->add_option("--tube-sides", o->tube_sides, "tube profile: polygon sides")->capture_default_str();
@@ -134,7 +134,7 @@ void add_truss_command(CLI::App& app) {
   cmd->add_option("--scene", o->scene,
                   "instead of a bare structure, a scene preset (" + join_names(scene_preset_names()) +
                       ") or YAML file: "
-                  "the mesh gets the whole world (terrain and trees label 0), the SDF its structure");
+                      "the mesh gets the whole world (terrain and trees label 0), the SDF its structure");
   cmd->add_option("--seed", o->seed, "with --scene: the scene's seed")->capture_default_str();
   cmd->callback([o, cmd] {
     for (const char* opt : {"--layout", "--size", "--cells", "--bar-length", "--bar-width", "--profile", "--thickness",

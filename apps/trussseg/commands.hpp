@@ -4,8 +4,8 @@
 // line on stderr and exit code 2.
 #include <CLI/CLI.hpp>
 
-#include <utility>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "trussseg/core/error.hpp"
@@ -31,11 +31,12 @@ inline CLI::Option* add_out_option(CLI::App& cmd, std::string& out, const std::s
   if (!old_name.empty()) {
     // Runs after -o's own callback (options are processed in the order they were added), so it
     // adds its value to -o as well: a required -o is then satisfied by the old spelling.
-    cmd.add_option(old_name, [&out, opt](const CLI::results_t& r) {
-          out = r.back();
-          opt->add_result(r.back());
-          return true;
-        })
+    cmd.add_option(old_name,
+                   [&out, opt](const CLI::results_t& r) {
+                     out = r.back();
+                     opt->add_result(r.back());
+                     return true;
+                   })
         ->type_name("TEXT")
         ->group("");
   }
@@ -54,8 +55,10 @@ inline void route_outputs(const std::vector<std::string>& outs,
     std::string* target = nullptr;
     for (const auto& [ext, value] : routes)
       if (out.size() > ext.size() && out.compare(out.size() - ext.size(), ext.size(), ext) == 0) target = value;
-    if (!target) throw trussseg::InputError("-o " + out + ": unknown kind of output (the name must end in " + known + ")");
-    if (!target->empty()) throw trussseg::InputError("-o " + out + ": a second output of this kind (also " + *target + ")");
+    if (!target)
+      throw trussseg::InputError("-o " + out + ": unknown kind of output (the name must end in " + known + ")");
+    if (!target->empty())
+      throw trussseg::InputError("-o " + out + ": a second output of this kind (also " + *target + ")");
     *target = out;
   }
 }

@@ -50,7 +50,8 @@ int main(int argc, char** argv) {
     bool known = false;
     for (const auto* sub : app.get_subcommands({})) known = known || sub->check_name(argv[1]);
     if (!known) {
-      std::cerr << "trussseg: error: unknown subcommand '" << trussseg::printable(argv[1]) << "' (run 'trussseg --help')\n";
+      std::cerr << "trussseg: error: unknown subcommand '" << trussseg::printable(argv[1])
+                << "' (run 'trussseg --help')\n";
       return 2;
     }
   }

@@ -3,13 +3,13 @@
 // are parsed by the executable (cmd_train.cpp).
 #include <unistd.h>
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <numeric>
 #include <nlohmann/json.hpp>
+#include <numeric>
 
 #include "data_dirs.hpp"
 #include "learn/plugin.hpp"
@@ -115,10 +115,8 @@ void run_train(const TrainRequest& a) {
   if (!(a.block >= 0) || !std::isfinite(a.block)) throw InputError("--block: must be >= 0 (0 = whole scans)");
   // A convolution network's output at a site depends on its neighbourhood only: --block crops
   // its training input and inference still sees whole scans.
-  if (opt.model.voxel_input())
-    opt.model.set_train_crop(a.block);
-  else
-    opt.model.block = a.block;
+  if (opt.model.voxel_input()) opt.model.set_train_crop(a.block);
+  else opt.model.block = a.block;
   opt.rotate = !a.no_rotate;
   if (a.normals_k < 3) throw InputError("--normals-k: must be at least 3");
   NormalsConfig normals;
@@ -138,10 +136,8 @@ void run_train(const TrainRequest& a) {
     if (!a.points_given) opt.points = base.points;
     opt.model = learn::resample_spec(base.spec, base.points, opt.points);
     if (a.block_given) {
-      if (opt.model.voxel_input())
-        opt.model.set_train_crop(a.block);
-      else
-        opt.model.block = a.block;
+      if (opt.model.voxel_input()) opt.model.set_train_crop(a.block);
+      else opt.model.block = a.block;
     }
     normals = base.normals;
     opt.init_weights = (fs::path(a.init) / "model.pt").string();
@@ -166,7 +162,8 @@ void run_train(const TrainRequest& a) {
   const fs::path run_path = fs::path(a.out) / "run.json";
   if (opt.resume && fs::exists(run_path)) {
     if (!a.shape_option_given.empty())
-      throw InputError(a.shape_option_given + ": not with --resume (a resumed run keeps its own: " + run_path.string() + ")");
+      throw InputError(a.shape_option_given + ": not with --resume (a resumed run keeps its own: " + run_path.string() +
+                       ")");
     try {
       std::ifstream in(run_path);
       const nlohmann::json run = nlohmann::json::parse(in);
@@ -178,8 +175,9 @@ void run_train(const TrainRequest& a) {
       throw InputError(run_path.string() + ": malformed: " + e.what());
     }
     if (opt.model.kind() != a.model || !(opt.model.features == features))
-      throw InputError("--resume: " + a.out + " holds a " + opt.model.kind() + " (" + learn::to_string(opt.model.features) +
-                       ") run, not " + a.model + " (" + learn::to_string(features) + ")");
+      throw InputError("--resume: " + a.out + " holds a " + opt.model.kind() + " (" +
+                       learn::to_string(opt.model.features) + ") run, not " + a.model + " (" +
+                       learn::to_string(features) + ")");
   }
   if (opt.resume) learn::check_resumable(opt, a.out);  // before the slow loading
   std::vector<fs::path> files = data_files(a.data);
@@ -191,7 +189,8 @@ void run_train(const TrainRequest& a) {
   std::vector<learn::ScanData> train, val;
   for (std::size_t i = 0; i < files.size(); ++i) {
     const PointCloud cloud = read_pcd(files[i]);
-    if (!cloud.has(a.label_field)) throw InputError(files[i].string() + ": no field '" + a.label_field + "' (--label-field)");
+    if (!cloud.has(a.label_field))
+      throw InputError(files[i].string() + ": no field '" + a.label_field + "' (--label-field)");
     learn::ScanData scan = learn::prepare_scan(cloud, normals, a.label_field, files[i].filename().string());
     const bool is_val = std::binary_search(val_idx.begin(), val_idx.end(), i);
     (is_val ? val : train).push_back(std::move(scan));
@@ -200,7 +199,8 @@ void run_train(const TrainRequest& a) {
   if (tty) std::fprintf(stderr, "\n");
   char per[64] = "scan";
   if (opt.model.block > 0) std::snprintf(per, sizeof per, "block of %g m", double(opt.model.block));
-  if (opt.model.train_crop() > 0) std::snprintf(per, sizeof per, "training crop of %g m", double(opt.model.train_crop()));
+  if (opt.model.train_crop() > 0)
+    std::snprintf(per, sizeof per, "training crop of %g m", double(opt.model.train_crop()));
   std::fprintf(stderr, "train: %s (%s) on %zu scans, %zu for validation, %d points per %s\n", a.model.c_str(),
                learn::to_string(features).c_str(), train.size(), val.size(), opt.points, per);
 
@@ -209,15 +209,17 @@ void run_train(const TrainRequest& a) {
   cb.on_step = [&](int epoch, int step, int steps, double loss) {
     if (!tty) return;
     const int width = 30, filled = steps > 0 ? width * step / steps : width;
-    std::fprintf(stderr, "\repoch %d/%d [%s%s] %d/%d loss %.4f ", epoch, epochs, std::string(std::size_t(filled), '#').c_str(),
-                 std::string(std::size_t(width - filled), '.').c_str(), step, steps, loss);
+    std::fprintf(stderr, "\repoch %d/%d [%s%s] %d/%d loss %.4f ", epoch, epochs,
+                 std::string(std::size_t(filled), '#').c_str(), std::string(std::size_t(width - filled), '.').c_str(),
+                 step, steps, loss);
   };
   cb.on_epoch = [&](const learn::EpochLog& e) {
     std::fprintf(stderr, "%sepoch %d/%d: train loss %.4f, val loss %.4f, val IoU %.2f %%, lr %.1e, %.1f s\n",
                  tty ? "\r\033[K" : "", e.epoch, epochs, e.train_loss, e.val_loss, 100 * e.val_iou, e.lr, e.seconds);
   };
   if (!opt.resume) {
-    nlohmann::json run{{"architecture", learn::to_json(opt.model)}, {"points", opt.points},
+    nlohmann::json run{{"architecture", learn::to_json(opt.model)},
+                       {"points", opt.points},
                        {"normals", learn::normals_to_json(normals)}};
     if (!initialized_from.is_null()) run["initialized_from"] = initialized_from;
     fs::create_directories(a.out);
@@ -248,9 +250,10 @@ void run_train(const TrainRequest& a) {
   meta["program"] = std::string("trussseg ") + kVersion;
   learn::write_model_dir(a.out, meta);
   fs::remove(run_path);
-  std::printf("train: %s: best epoch %d of %zu, val IoU %.2f %% (PR threshold %.4f), %.2f %% (ROC threshold %.4f), %.0f s\n",
-              a.out.c_str(), s.best_epoch, s.epochs.size(), 100 * s.val_at_pr.iou, s.pr.threshold,
-              100 * s.val_at_roc.iou, s.roc.threshold, s.seconds);
+  std::printf(
+      "train: %s: best epoch %d of %zu, val IoU %.2f %% (PR threshold %.4f), %.2f %% (ROC threshold %.4f), %.0f s\n",
+      a.out.c_str(), s.best_epoch, s.epochs.size(), 100 * s.val_at_pr.iou, s.pr.threshold, 100 * s.val_at_roc.iou,
+      s.roc.threshold, s.seconds);
 }
 
 }  // namespace trussseg::cli
