@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "data_dirs.hpp"
 #include "methods.hpp"
+#include "progress.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/eval/report.hpp"
 #include "trussseg/io/atomic_file.hpp"
@@ -24,6 +25,7 @@ namespace {
 struct EvaluateOptions {
   MethodOptions method;
   std::vector<std::string> data;  ///< one or more directories, scored as one set
+  std::vector<std::string> out;   ///< -o: reports, .json and/or .csv
   std::string json, csv, label_field = "label";
   std::size_t limit = 0;
   bool per_cloud = false;
@@ -72,7 +74,7 @@ std::vector<std::pair<std::size_t, std::filesystem::path>> list_clouds(const Eva
   return clouds;
 }
 
-// `{threshold}` in --json/--csv: each threshold's report goes to its own file, named by the
+// `{threshold}` in -o's file names: each threshold's report goes to its own file, named by the
 // threshold as given (pr, roc, 0.5). Required with several thresholds, so that none overwrites another.
 constexpr std::string_view kThresholdPlaceholder = "{threshold}";
 
@@ -90,10 +92,10 @@ void run(const EvaluateOptions& o) {
   const std::vector<std::string> thresholds = evaluate_thresholds(method);
   const bool several = thresholds.size() > 1;
   if (several)
-    for (const auto& [option, path] : {std::pair{"--json", &o.json}, std::pair{"--csv", &o.csv}})
+    for (const auto* path : {&o.json, &o.csv})
       if (!path->empty() && path->find(kThresholdPlaceholder) == std::string::npos)
-        throw InputError(std::string(option) + ": several thresholds need {threshold} in the file name ('" + *path +
-                         "'), one file per threshold");
+        throw InputError("-o " + *path +
+                         ": several thresholds need {threshold} in the file name, one file per threshold");
   const auto files = list_clouds(o);
   const CloudSegmenter segment = make_segmenter(method);
 
@@ -104,6 +106,8 @@ void run(const EvaluateOptions& o) {
     reports[k].variant = method_variant(method) + (several ? ":threshold=" + thresholds[k] : "");
     reports[k].data = o.data;
   }
+  Progress progress("evaluate", "clouds");  // on stderr: the table and reports stay on stdout
+  std::size_t done = 0;
   for (const auto& [set, f] : files) {
     const PointCloud cloud = read_pcd(f);
     require_valid_points(cloud, f.string());
@@ -126,6 +130,7 @@ void run(const EvaluateOptions& o) {
       e.counts = confusion(truth, k == 0 ? decision.pred : decision.more_pred[k - 1]);
       reports[k].clouds.push_back(e);
     }
+    progress(++done, files.size(), 0);
   }
   const double rss = peak_rss_mb();
   for (std::size_t k = 0; k < reports.size(); ++k) {
@@ -151,20 +156,27 @@ void run(const EvaluateOptions& o) {
 
 void add_evaluate_command(CLI::App& app) {
   auto options = std::make_shared<EvaluateOptions>();
-  auto* cmd = app.add_subcommand("evaluate", "Evaluate a method on a labelled dataset: precision, recall, F1, IoU, latency, memory");
+  auto* cmd = app.add_subcommand(
+      "evaluate", "Evaluate a method on a labelled dataset: precision, recall, F1, IoU, latency, memory");
   add_method_options(*cmd, options->method);
   cmd->add_option("--data", options->data,
-                 "directories of labelled PCD files (several: one set, e.g. the worlds of a split; the mean and "
-                 "pooled metrics are over all their clouds, the JSON's `sets` has each directory's)")
+                  "directories of labelled PCD files (several: one set, e.g. the worlds of a split; the mean and "
+                  "pooled metrics are over all their clouds, the JSON's `sets` has each directory's)")
       ->required();
-  cmd->add_option("--json", options->json,
-                  "write the report as JSON ({threshold} in the name: the threshold; required with several)");
-  cmd->add_option("--csv", options->csv, "write one CSV row per cloud ({threshold} as for --json)");
+  cmd->add_option("-o,--out", options->out,
+                  "write the report to FILE.json (JSON) and/or FILE.csv (one row per cloud); {threshold} in the "
+                  "name: the threshold (required with several)");
+  cmd->add_option("--json", options->json)->group("");  // former spellings of -o FILE.json, FILE.csv
+  cmd->add_option("--csv", options->csv)->group("");
   cmd->add_option("--label-field", options->label_field, "ground-truth field (structure = value > 0)")
       ->capture_default_str();
-  cmd->add_option("--limit", options->limit, "evaluate only the first N clouds of each directory (0 = all)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--limit", options->limit, "evaluate only the first N clouds of each directory (0 = all)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--per-cloud", options->per_cloud, "print a row per cloud");
-  cmd->callback([options] { run(*options); });
+  cmd->callback([options] {
+    route_outputs(options->out, {{".json", &options->json}, {".csv", &options->csv}});
+    run(*options);
+  });
 }
 
 }  // namespace trussseg::cli

@@ -1,5 +1,6 @@
-// trussseg render: a PNG picture of a labelled or segmented cloud.
+// trussseg render: a PNG picture of a labelled or segmented cloud, framed, with its file name, numbers and legend.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -22,6 +23,7 @@ struct RenderArgs {
   std::string pred_field = "pred";
   std::string up = "auto";
   float radius = 1.5f;
+  bool plain = false;
 };
 
 void parse_size(const std::string& s, RenderOptions& o) {
@@ -37,7 +39,8 @@ void parse_size(const std::string& s, RenderOptions& o) {
 
 void add_render_command(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
-  auto* cmd = app.add_subcommand("render", "Draw a cloud into a PNG, coloured by label, prediction, confusion or height");
+  auto* cmd =
+      app.add_subcommand("render", "Draw a cloud into a PNG, coloured by label, prediction, confusion or height");
   cmd->add_option("cloud", args->cloud, "Input PCD file")->required();
   cmd->add_option("-o,--out", args->out, "Output PNG file (written atomically)")->required();
   cmd->add_option("--color", args->color, "label | pred | confusion (TP green, FP red, FN blue, TN grey) | height")
@@ -50,7 +53,13 @@ void add_render_command(CLI::App& app) {
                   "Up axis of the cloud: auto (normal of the terrain plane) | x | y | z | -x | -y | -z")
       ->capture_default_str();
   cmd->add_option("--point-radius", args->radius, "Disc radius of each point in pixels")->capture_default_str();
+  cmd->add_flag("--plain", args->plain,
+                "The points alone: no frame, file name, numbers (points; IoU, P, R, F1 with label and pred) or legend");
   cmd->callback([args] {
+    // PNG is the one format written: any other name would hold PNG bytes under a wrong extension.
+    const std::string ext = std::filesystem::path(args->out).extension().string();
+    if (ext != ".png" && ext != ".PNG")
+      throw InputError("-o " + args->out + ": render writes PNG only (name the file .png)");
     RenderOptions o;
     o.color = parse_render_color(args->color);
     o.view = parse_render_view(args->view);
@@ -63,6 +72,7 @@ void add_render_command(CLI::App& app) {
     RgbImage image;
     try {
       image = render_cloud(cloud, o);
+      if (!args->plain) annotate_render(image, cloud, o, {std::filesystem::path(args->cloud).filename().string()});
     } catch (const InputError& e) {
       throw InputError(args->cloud + ": " + e.what());
     }

@@ -19,6 +19,7 @@ namespace {
 
 struct TrussOptions {
   std::string layout = "orthogonal", size, cells, profile = "box", labels = "face", sdf, mesh, name = "truss";
+  std::vector<std::string> out;  // -o: .sdf and/or .ply / .obj
   std::string scene;
   std::uint64_t seed = 0;
   bool structure_options = false;  // any of the structure options was given
@@ -33,7 +34,8 @@ Eigen::Matrix<T, 3, 1> triple(const std::string& text, const std::string& option
   std::size_t pos = 0;
   for (int k = 0; k < 3; ++k) {
     const std::size_t end = k < 2 ? text.find(',', pos) : text.size();
-    if (end == std::string::npos) throw InputError(option + ": expected three comma-separated numbers, got '" + text + "'");
+    if (end == std::string::npos)
+      throw InputError(option + ": expected three comma-separated numbers, got '" + text + "'");
     const char* first = text.data() + pos;
     const char* last = text.data() + end;
     T value{};
@@ -52,7 +54,7 @@ void run_scene(const TrussOptions& o) {
   const SceneSpec spec = load_scene_spec(o.scene);
   const Scene s = build_scene(spec, o.seed);
   if (!o.sdf.empty()) {
-    if (!spec.structure) throw InputError("--sdf: scene '" + spec.name + "' has no structure to export");
+    if (!spec.structure) throw InputError("-o " + o.sdf + ": scene '" + spec.name + "' has no structure to export");
     write_truss_sdf(generate_truss(*spec.structure), o.sdf, o.name);
   }
   if (!o.mesh.empty()) write_mesh(s.mesh, o.mesh);
@@ -99,10 +101,8 @@ void run(const TrussOptions& o) {
   line.precision(4);
   const Eigen::Vector3f extent = t.bounds.sizes();
   line << "truss: " << to_string(p.layout) << ", ";
-  if (p.layout == TrussLayout::Tower)
-    line << p.cells.z() << " levels";
-  else
-    line << p.cells.x() << "x" << p.cells.y() << "x" << p.cells.z() << " cells";
+  if (p.layout == TrussLayout::Tower) line << p.cells.z() << " levels";
+  else line << p.cells.x() << "x" << p.cells.y() << "x" << p.cells.z() << " cells";
   line << ", " << extent.x() << " x " << extent.y() << " x " << extent.z() << " m, " << t.bars.size() << " bars, "
        << t.label_count << " labels (" << to_string(p.labels) << "), " << t.mesh.triangle_count() << " triangles";
   std::cout << line.str() << "\n";
@@ -119,24 +119,34 @@ void add_truss_command(CLI::App& app) {
                   "rounded to whole bars per axis");
   cmd->add_option("--cells", o->cells, "NX,NY,NZ cells per axis (instead of --size; tower: NZ levels)");
   cmd->add_option("--bar-length", o->bar_length, "node spacing (m)")->capture_default_str();
-  cmd->add_option("--bar-width", o->bar_width, "section side / tube diameter / angle leg width (m)")->capture_default_str();
+  cmd->add_option("--bar-width", o->bar_width, "section side / tube diameter / angle leg width (m)")
+      ->capture_default_str();
   cmd->add_option("--profile", o->profile, "box | tube | angle")->capture_default_str();
   cmd->add_option("--thickness", o->thickness, "angle profile: leg thickness (m)")->capture_default_str();
   cmd->add_option("--tube-sides", o->tube_sides, "tube profile: polygon sides")->capture_default_str();
   cmd->add_option("--taper", o->taper, "tower: top width / base width")->capture_default_str();
   cmd->add_option("--labels", o->labels, "face (one label per planar face) | bar (one per bar)")->capture_default_str();
-  cmd->add_option("--sdf", o->sdf, "write a Gazebo model (SDFormat 1.7) to this file");
-  cmd->add_option("--mesh", o->mesh, "write the labelled mesh to this .ply or .obj file");
+  cmd->add_option("-o,--out", o->out,
+                  "write a Gazebo model (SDFormat 1.7) to FILE.sdf and/or the labelled mesh to FILE.ply or FILE.obj");
+  cmd->add_option("--sdf", o->sdf)->group("");  // former spellings of -o FILE.sdf, FILE.ply
+  cmd->add_option("--mesh", o->mesh)->group("");
   cmd->add_option("--name", o->name, "model name in the SDF")->capture_default_str();
   cmd->add_option("--scene", o->scene,
                   "instead of a bare structure, a scene preset (" + join_names(scene_preset_names()) +
                       ") or YAML file: "
-                  "--mesh gets the whole world (terrain and trees label 0), --sdf its structure");
+                      "the mesh gets the whole world (terrain and trees label 0), the SDF its structure");
   cmd->add_option("--seed", o->seed, "with --scene: the scene's seed")->capture_default_str();
   cmd->callback([o, cmd] {
     for (const char* opt : {"--layout", "--size", "--cells", "--bar-length", "--bar-width", "--profile", "--thickness",
                             "--tube-sides", "--taper", "--labels"})
       if (cmd->count(opt) > 0) o->structure_options = true;
+    std::string ply, obj;
+    route_outputs(o->out, {{".sdf", &o->sdf}, {".ply", &ply}, {".obj", &obj}});
+    if (!ply.empty() && !obj.empty()) throw InputError("-o " + obj + ": a second mesh (also " + ply + ")");
+    if (!ply.empty() || !obj.empty()) {
+      if (!o->mesh.empty()) throw InputError("-o " + ply + obj + ": a second mesh (also " + o->mesh + ")");
+      o->mesh = ply + obj;
+    }
     run(*o);
   });
 }

@@ -3,14 +3,15 @@
 // are parsed by the executable (cmd_train.cpp).
 #include <unistd.h>
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <numeric>
 #include <nlohmann/json.hpp>
+#include <numeric>
 
+#include "data_dirs.hpp"
 #include "learn/plugin.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/eval/report.hpp"
@@ -45,12 +46,26 @@ nlohmann::json dataset_description(const fs::path& dir) {
   }
 }
 
+/// The scans of --data: each directory's PCD files in name order, the directories in the order given.
+std::vector<fs::path> data_files(const std::vector<std::string>& dirs) {
+  std::vector<fs::path> files;
+  for (auto& dir_files : list_data_dirs(dirs)) files.insert(files.end(), dir_files.begin(), dir_files.end());
+  return files;
+}
+
+/// "a b c": the directories of --data, for messages.
+std::string data_text(const std::vector<std::string>& dirs) {
+  std::string text;
+  for (const auto& d : dirs) text += (text.empty() ? "" : " ") + d;
+  return text;
+}
+
 /// train --bench-steps: times optimiser steps on the scans of --data (all of them train; nothing is
 /// written) and prints each step's latency summary and the process's peak resident memory.
 void bench_train_steps(const TrainRequest& a, const learn::TrainOptions& opt, const NormalsConfig& normals) {
-  std::vector<fs::path> files = list_pcd_files(a.data);
+  std::vector<fs::path> files = data_files(a.data);
   if (a.max_scans > 0 && files.size() > a.max_scans) files.resize(a.max_scans);
-  if (files.empty()) throw InputError("--data " + a.data + ": no PCD scan");
+  if (files.empty()) throw InputError("--data " + data_text(a.data) + ": no PCD scan");
   std::vector<learn::ScanData> train;
   for (const auto& f : files) {
     const PointCloud cloud = read_pcd(f);
@@ -100,10 +115,8 @@ void run_train(const TrainRequest& a) {
   if (!(a.block >= 0) || !std::isfinite(a.block)) throw InputError("--block: must be >= 0 (0 = whole scans)");
   // A convolution network's output at a site depends on its neighbourhood only: --block crops
   // its training input and inference still sees whole scans.
-  if (opt.model.voxel_input())
-    opt.model.set_train_crop(a.block);
-  else
-    opt.model.block = a.block;
+  if (opt.model.voxel_input()) opt.model.set_train_crop(a.block);
+  else opt.model.block = a.block;
   opt.rotate = !a.no_rotate;
   if (a.normals_k < 3) throw InputError("--normals-k: must be at least 3");
   NormalsConfig normals;
@@ -123,10 +136,8 @@ void run_train(const TrainRequest& a) {
     if (!a.points_given) opt.points = base.points;
     opt.model = learn::resample_spec(base.spec, base.points, opt.points);
     if (a.block_given) {
-      if (opt.model.voxel_input())
-        opt.model.set_train_crop(a.block);
-      else
-        opt.model.block = a.block;
+      if (opt.model.voxel_input()) opt.model.set_train_crop(a.block);
+      else opt.model.block = a.block;
     }
     normals = base.normals;
     opt.init_weights = (fs::path(a.init) / "model.pt").string();
@@ -143,7 +154,7 @@ void run_train(const TrainRequest& a) {
     bench_train_steps(a, opt, normals);
     return;
   }
-  if (a.out.empty()) throw InputError("--out: required (the model directory to write)");
+  if (a.out.empty()) throw InputError("-o/--out: required (the model directory to write; run 'trussseg train --help')");
   // A run records beside its checkpoints what its options alone cannot rebuild: the network and its
   // input (a fine-tuned network is its base's, not the defaults'), the normals and the base, so that
   // `--resume` (which takes no --init) continues the same network on the same features and the
@@ -151,7 +162,8 @@ void run_train(const TrainRequest& a) {
   const fs::path run_path = fs::path(a.out) / "run.json";
   if (opt.resume && fs::exists(run_path)) {
     if (!a.shape_option_given.empty())
-      throw InputError(a.shape_option_given + ": not with --resume (a resumed run keeps its own: " + run_path.string() + ")");
+      throw InputError(a.shape_option_given + ": not with --resume (a resumed run keeps its own: " + run_path.string() +
+                       ")");
     try {
       std::ifstream in(run_path);
       const nlohmann::json run = nlohmann::json::parse(in);
@@ -163,19 +175,22 @@ void run_train(const TrainRequest& a) {
       throw InputError(run_path.string() + ": malformed: " + e.what());
     }
     if (opt.model.kind() != a.model || !(opt.model.features == features))
-      throw InputError("--resume: " + a.out + " holds a " + opt.model.kind() + " (" + learn::to_string(opt.model.features) +
-                       ") run, not " + a.model + " (" + learn::to_string(features) + ")");
+      throw InputError("--resume: " + a.out + " holds a " + opt.model.kind() + " (" +
+                       learn::to_string(opt.model.features) + ") run, not " + a.model + " (" +
+                       learn::to_string(features) + ")");
   }
   if (opt.resume) learn::check_resumable(opt, a.out);  // before the slow loading
-  std::vector<fs::path> files = list_pcd_files(a.data);
+  std::vector<fs::path> files = data_files(a.data);
   if (a.max_scans > 0 && files.size() > a.max_scans) files.resize(a.max_scans);
-  if (files.size() < 2) throw InputError("--data " + a.data + ": needs at least 2 scans (training and validation)");
+  if (files.size() < 2)
+    throw InputError("--data " + data_text(a.data) + ": needs at least 2 scans (training and validation)");
   auto [train_idx, val_idx] = learn::split_dataset(files.size(), a.val_split, opt.seed);
   const bool tty = ::isatty(::fileno(stderr));
   std::vector<learn::ScanData> train, val;
   for (std::size_t i = 0; i < files.size(); ++i) {
     const PointCloud cloud = read_pcd(files[i]);
-    if (!cloud.has(a.label_field)) throw InputError(files[i].string() + ": no field '" + a.label_field + "' (--label-field)");
+    if (!cloud.has(a.label_field))
+      throw InputError(files[i].string() + ": no field '" + a.label_field + "' (--label-field)");
     learn::ScanData scan = learn::prepare_scan(cloud, normals, a.label_field, files[i].filename().string());
     const bool is_val = std::binary_search(val_idx.begin(), val_idx.end(), i);
     (is_val ? val : train).push_back(std::move(scan));
@@ -184,7 +199,8 @@ void run_train(const TrainRequest& a) {
   if (tty) std::fprintf(stderr, "\n");
   char per[64] = "scan";
   if (opt.model.block > 0) std::snprintf(per, sizeof per, "block of %g m", double(opt.model.block));
-  if (opt.model.train_crop() > 0) std::snprintf(per, sizeof per, "training crop of %g m", double(opt.model.train_crop()));
+  if (opt.model.train_crop() > 0)
+    std::snprintf(per, sizeof per, "training crop of %g m", double(opt.model.train_crop()));
   std::fprintf(stderr, "train: %s (%s) on %zu scans, %zu for validation, %d points per %s\n", a.model.c_str(),
                learn::to_string(features).c_str(), train.size(), val.size(), opt.points, per);
 
@@ -193,15 +209,17 @@ void run_train(const TrainRequest& a) {
   cb.on_step = [&](int epoch, int step, int steps, double loss) {
     if (!tty) return;
     const int width = 30, filled = steps > 0 ? width * step / steps : width;
-    std::fprintf(stderr, "\repoch %d/%d [%s%s] %d/%d loss %.4f ", epoch, epochs, std::string(std::size_t(filled), '#').c_str(),
-                 std::string(std::size_t(width - filled), '.').c_str(), step, steps, loss);
+    std::fprintf(stderr, "\repoch %d/%d [%s%s] %d/%d loss %.4f ", epoch, epochs,
+                 std::string(std::size_t(filled), '#').c_str(), std::string(std::size_t(width - filled), '.').c_str(),
+                 step, steps, loss);
   };
   cb.on_epoch = [&](const learn::EpochLog& e) {
     std::fprintf(stderr, "%sepoch %d/%d: train loss %.4f, val loss %.4f, val IoU %.2f %%, lr %.1e, %.1f s\n",
                  tty ? "\r\033[K" : "", e.epoch, epochs, e.train_loss, e.val_loss, 100 * e.val_iou, e.lr, e.seconds);
   };
   if (!opt.resume) {
-    nlohmann::json run{{"architecture", learn::to_json(opt.model)}, {"points", opt.points},
+    nlohmann::json run{{"architecture", learn::to_json(opt.model)},
+                       {"points", opt.points},
                        {"normals", learn::normals_to_json(normals)}};
     if (!initialized_from.is_null()) run["initialized_from"] = initialized_from;
     fs::create_directories(a.out);
@@ -209,14 +227,20 @@ void run_train(const TrainRequest& a) {
   }
   const learn::TrainSummary s = learn::train_model(train, val, opt, a.out, cb);
 
-  nlohmann::json data{{"directory", fs::path(a.data).lexically_normal().filename().string()},
+  // One directory: its name and dataset.json as before; several: a list of each.
+  nlohmann::json dirs = nlohmann::json::array(), datasets = nlohmann::json::array();
+  for (const auto& d : a.data) {
+    dirs.push_back(fs::path(d).lexically_normal().filename().string());
+    datasets.push_back(dataset_description(d));
+  }
+  nlohmann::json data{{"directory", a.data.size() == 1 ? dirs[0] : dirs},
                       {"label_field", a.label_field},
                       {"scans", files.size()},
                       {"train_scans", train.size()},
                       {"val_scans", val.size()},
                       {"val_split", a.val_split},
                       {"points_per_scan_mean", 0},
-                      {"dataset", dataset_description(a.data)}};
+                      {"dataset", a.data.size() == 1 ? datasets[0] : datasets}};
   std::size_t valid = 0;
   for (const auto* set : {&train, &val})
     for (const auto& sc : *set) valid += sc.valid.size();
@@ -226,9 +250,10 @@ void run_train(const TrainRequest& a) {
   meta["program"] = std::string("trussseg ") + kVersion;
   learn::write_model_dir(a.out, meta);
   fs::remove(run_path);
-  std::printf("train: %s: best epoch %d of %zu, val IoU %.2f %% (PR threshold %.4f), %.2f %% (ROC threshold %.4f), %.0f s\n",
-              a.out.c_str(), s.best_epoch, s.epochs.size(), 100 * s.val_at_pr.iou, s.pr.threshold,
-              100 * s.val_at_roc.iou, s.roc.threshold, s.seconds);
+  std::printf(
+      "train: %s: best epoch %d of %zu, val IoU %.2f %% (PR threshold %.4f), %.2f %% (ROC threshold %.4f), %.0f s\n",
+      a.out.c_str(), s.best_epoch, s.epochs.size(), 100 * s.val_at_pr.iou, s.pr.threshold, 100 * s.val_at_roc.iou,
+      s.roc.threshold, s.seconds);
 }
 
 }  // namespace trussseg::cli
