@@ -124,7 +124,7 @@ ModelSpec default_pointnet_spec(FeatureSet f);
 /// MinkUNet34C as MinkowskiEngine defines it.
 ModelSpec default_minkunet_spec(FeatureSet f);
 /// PTv3 in the paper's configuration, or (small) a CPU-sized one: the same layout with half
-/// the channels, one block per stage and patches of 256 (docs/ptv3.md gives both costs).
+/// the channels, one block per stage and patches of 256 (docs/results/ptv3.md gives both costs).
 ModelSpec default_ptv3_spec(FeatureSet f, bool small = false);
 
 /// Throws InputError (prefixed by `source`) on an inconsistent PTv3 configuration.
