@@ -140,6 +140,20 @@ TEST(Ptv3Attention, PatchesEqualANaiveLoopAndPaddingIsNeverWrittenBack) {
   }
 }
 
+// Inference runs a scan's patches a few at a time (here 8 heads x 1024^2 scores: one patch per
+// chunk); the result is the one pass over all patches that training makes.
+TEST(Ptv3Attention, InferenceInChunksOfPatchesEqualsTheWholePass) {
+  const std::vector<std::int64_t> counts{3 * 1024 + 100, 700};
+  SerializedAttention m = make(16, 8, 1024);
+  torch::manual_seed(5);
+  const torch::Tensor feat = torch::randn({counts[0] + counts[1], 16});
+  const Ordering o = random_order(counts, 6);
+  const torch::Tensor whole = m->forward(feat, o.order, o.inverse, counts).detach();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor chunked = m->forward(feat, o.order, o.inverse, counts);
+  EXPECT_TRUE(torch::allclose(chunked, whole, 1e-5, 1e-6)) << (chunked - whole).abs().max();
+}
+
 TEST(Ptv3Attention, GradientsStayInsideThePatch) {
   const std::vector<std::int64_t> counts{12};
   SerializedAttention m = make(4, 1, 4);

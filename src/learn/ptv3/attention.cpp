@@ -9,6 +9,11 @@
 
 namespace trussseg::learn::ptv3 {
 
+namespace {
+/// Attention scores held at once in inference (elements): 8 M, 32 MB in fp32.
+constexpr std::int64_t kScoreBudget = std::int64_t(8) << 20;
+}  // namespace
+
 PatchLayout patch_layout(const std::vector<std::int64_t>& counts, std::int64_t k) {
   if (k < 1) throw InputError("patch attention: patch size must be positive");
   PatchLayout l;
@@ -70,10 +75,19 @@ torch::Tensor SerializedAttentionImpl::forward(const torch::Tensor& feat, const 
   for (const auto& [len, starts] : by_length) {
     const torch::Tensor start = to_tensor(starts);
     const torch::Tensor idx = (start.unsqueeze(1) + torch::arange(len, start.options()).unsqueeze(0)).reshape({-1});
-    // (patches, len, 3, H, d) -> three (patches, H, len, d)
-    const torch::Tensor t = qkv_slots.index_select(0, idx).reshape({std::int64_t(starts.size()), len, 3, h, d}).permute({2, 0, 3, 1, 4});
-    const torch::Tensor o = softmax_attention(t[0], t[1], t[2], options_.kernel);  // (patches, H, len, d)
-    outs.push_back(o.transpose(1, 2).reshape({-1, c}));
+    const std::int64_t patches = std::int64_t(starts.size());
+    // Without gradients the patches go through a few at a time: the (patches, H, len, len) scores
+    // of a whole scan (gigabytes for 1024-point patches) never exist at once, and each chunk
+    // reuses the blocks the previous one freed.
+    const std::int64_t chunk = torch::GradMode::is_enabled() ? patches : std::max<std::int64_t>(1, kScoreBudget / (h * len * len));
+    for (std::int64_t first = 0; first < patches; first += chunk) {
+      const std::int64_t m = std::min(chunk, patches - first);
+      const torch::Tensor rows = idx.narrow(0, first * len, m * len);
+      // (m, len, 3, H, d) -> three (m, H, len, d)
+      const torch::Tensor t = qkv_slots.index_select(0, rows).reshape({m, len, 3, h, d}).permute({2, 0, 3, 1, 4});
+      const torch::Tensor o = softmax_attention(t[0], t[1], t[2], options_.kernel);  // (m, H, len, d)
+      outs.push_back(o.transpose(1, 2).reshape({-1, c}));
+    }
     slots.push_back(idx);
   }
   torch::Tensor out_slots = outs.size() == 1 ? outs[0] : torch::cat(outs);
