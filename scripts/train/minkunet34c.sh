@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Trains (or, when interrupted, resumes) the shipped MinkUNet34C: the paper's protocol (BCE, Adam
 # 1e-3, ReduceLROnPlateau 0.1 / patience 3, early stop 10) on 8 m crops of realistic-sensor
-# train-trees scans (seed 9), 0.10 m voxels, batch 4, bf16 products. Rerun the same command after
-# any interruption: the checkpoint in OUT is atomic and `--resume` continues it.
+# train-trees scans (seed 9), 0.10 m voxels, batch 4, bf16 products. An epoch draws 4 crops of
+# every training scan (192 steps): the paper's epochs are 2500 steps of 10 000 scans, and with one
+# crop per scan (48 steps) its patience of 3 epochs cut the rate after 150 steps. Rerun the same
+# command after any interruption: the checkpoint in OUT is atomic and `--resume` continues it.
 #
 #   bash scripts/train/minkunet34c.sh [FEATURES=C] [VOXEL=0.1]
 #
@@ -24,5 +26,5 @@ if [ -f "$out/train_state.json" ]; then resume=(--resume); fi
 # One libtorch thread and one OpenBLAS thread: on a shared machine a second worker thread spins
 # waiting for its partner and costs more processor time than it saves.
 OPENBLAS_NUM_THREADS=1 exec "$build/trussseg" train --model minkunet34c --features "$features" --voxel "$voxel" \
-  --block 8 --batch 4 --precision bf16 --data "$data" --out "$out" --epochs "${EPOCHS:-40}" --val-split 0.2 \
+  --block 8 --batch 4 --samples-per-scan 4 --precision bf16 --data "$data" --out "$out" --epochs "${EPOCHS:-40}" --val-split 0.2 \
   --threads "${THREADS:-1}" --seed 1 "${resume[@]}"

@@ -73,11 +73,15 @@ class CachingCpuAllocator final : public c10::Allocator {
     if (bytes < config_.min_cached) return aligned_malloc(bytes);
     const std::size_t size = cpu_cache_class(bytes);
     std::lock_guard lock(mutex_);
-    if (auto it = free_.find(size); it != free_.end() && !it->second.empty()) {
+    // The request's own class, else the next ones up to twice its size: a run whose sizes vary a
+    // little from step to step then reuses what it freed instead of holding a block of each size.
+    for (std::size_t c = size; c <= 2 * size; c = cpu_cache_class(c + 1)) {
+      const auto it = free_.find(c);
+      if (it == free_.end() || it->second.empty()) continue;
       void* p = it->second.back();
       it->second.pop_back();
-      stats_.cached_free -= size;
-      return hand_out(p, size, true);
+      stats_.cached_free -= c;
+      return hand_out(p, c, true);
     }
     if (stats_.cached_free > config_.max_cached_free) flush();
     void* p = size >= config_.huge_from ? map_huge(size) : aligned_malloc(size);
