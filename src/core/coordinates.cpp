@@ -41,15 +41,31 @@ std::size_t first_out_of_range(std::span<const Eigen::Vector3f> points) {
   return points.size();
 }
 
+void throw_out_of_range(std::size_t point, int axis, double value, const std::string& what) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", value);
+  throw InputError((what.empty() ? "" : what + ": ") + "point " + std::to_string(point) +
+                   " has a coordinate beyond +-1e6 m (" + "xyz"[axis] + " = " + text +
+                   "): not a scan in metres, or a corrupt file");
+}
+
 void require_coordinates_in_range(std::span<const Eigen::Vector3f> points) {
   const std::size_t i = first_out_of_range(points);
   if (i == points.size()) return;
   int a = 0;
   while (!out_of_range(points[i][a])) ++a;
-  char value[32];
-  std::snprintf(value, sizeof value, "%g", double(points[i][a]));
-  throw InputError("point " + std::to_string(i) + " has a coordinate beyond +-1e6 m (" + "xyz"[a] + " = " + value +
-                   "): not a scan in metres, or a corrupt file");
+  throw_out_of_range(i, a, double(points[i][a]));
+}
+
+bool within_coordinate_range(const Eigen::Vector3f& p) {
+  return (p.array().abs() <= kMaxCoordinate).all();  // false for NaN too
+}
+
+void require_position_in_range(const Eigen::Vector3f& p, const char* what) {
+  if (within_coordinate_range(p)) return;
+  char text[96];
+  std::snprintf(text, sizeof text, "(%g, %g, %g)", double(p.x()), double(p.y()), double(p.z()));
+  throw InputError(std::string(what) + " " + text + " is beyond +-1e6 m or not finite: not a position in metres");
 }
 
 }  // namespace trussseg

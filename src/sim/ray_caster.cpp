@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "trussseg/core/coordinates.hpp"
 #include "trussseg/core/environment_error.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/sim/return_model.hpp"
@@ -104,8 +105,7 @@ RayCaster::RayCaster(const TriangleMesh& mesh, BvhQuality quality) : impl_(std::
   const auto nv = static_cast<long long>(mesh.vertices.size());
   for (const auto& t : mesh.triangles)
     if (t.minCoeff() < 0 || t.maxCoeff() >= nv) throw InputError("mesh: triangle index out of range");
-  for (const auto& v : mesh.vertices)
-    if (!v.allFinite()) throw InputError("mesh: vertex with a NaN or infinite coordinate");
+  for (const auto& v : mesh.vertices) require_position_in_range(v, "mesh: vertex");
   if (!mesh.materials.empty() && mesh.materials.size() != mesh.triangles.size())
     throw InputError("mesh: " + std::to_string(mesh.materials.size()) + " materials for " + std::to_string(mesh.triangles.size()) + " triangles");
   labels_ = mesh.labels;
@@ -170,6 +170,7 @@ RayCaster::RayCaster(RayCaster&&) noexcept = default;
 RayCaster& RayCaster::operator=(RayCaster&&) noexcept = default;
 
 RayHit RayCaster::cast(const Eigen::Vector3f& origin, const Eigen::Vector3f& direction, float t_min, float t_max) const {
+  require_position_in_range(origin, "ray origin");
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRayHit rh{};
@@ -288,6 +289,8 @@ void cast_packets(RTCScene scene, std::size_t n, float t_far, Make&& make, Done&
 
 void RayCaster::scan(const SensorModel& sensor, const Eigen::Isometry3f& pose, std::uint64_t noise_seed, Scan& out) const {
   validate_sensor_model(sensor, "sensor '" + sensor.name + "'");
+  // Every scan of every tool comes here: the one check of the pose before a ray is cast.
+  require_position_in_range(pose.translation(), "sensor position");
   if (sensor.realistic()) {
     scan_realistic(sensor, pose, noise_seed, out);
     return;

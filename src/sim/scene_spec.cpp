@@ -9,6 +9,7 @@
 #include <sstream>
 #include <type_traits>
 
+#include "trussseg/core/coordinates.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/sim/scene.hpp"
 #include "trussseg/sim/scene_presets.hpp"
@@ -245,6 +246,8 @@ SceneSpec parse_scene_spec(const std::string& yaml_text, const std::string& sour
   if (spec.sensor_min_height < 0 || spec.sensor_min_height > 1000)
     top.bad("sensor_min_height", "must be in [0, 1000] m");
   top.read_vector("fixed_sensor_position", spec.fixed_sensor_position);
+  if (!within_coordinate_range(spec.fixed_sensor_position))
+    top.bad("fixed_sensor_position", "must lie within +-1e6 m");
   if (top.has("fixed_sensor_height")) {
     if (spec.placement != SensorPlacement::Fixed) top.bad("fixed_sensor_height", "needs placement: fixed");
     float lo = 0, hi = 0;
