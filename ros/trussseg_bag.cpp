@@ -12,13 +12,16 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <optional>
 #include <string>
 #include <system_error>
 
 #include "cloud_conversion.hpp"
-#include "commands.hpp"  // join_names
+#include "commands.hpp"  // join_names, refuse_signed_unsigned, require_jobs
 #include "trussseg/core/error.hpp"
+#include "trussseg/core/shortest_text.hpp"
+#include "trussseg/io/atomic_file.hpp"
 #include "trussseg/io/pcd.hpp"
 #include "trussseg/io/pcd_directory.hpp"
 #include "trussseg/sim/dataset.hpp"
@@ -39,7 +42,7 @@ struct Args {
   int jobs = 0;
 };
 
-/// Removes a path on scope exit (the simulated scans, a bag left unfinished by an error).
+/// Removes a directory on scope exit (the simulated scans).
 struct RemoveOnExit {
   fs::path path;
   ~RemoveOnExit() {
@@ -47,6 +50,33 @@ struct RemoveOnExit {
     if (!path.empty()) fs::remove_all(path, ec);
   }
 };
+
+/// ROS time holds unsigned 32-bit seconds: the last of `clouds` stamps must fit.
+void check_stamps(const Args& a, std::size_t clouds) {
+  const double last = a.start + double(clouds > 0 ? clouds - 1 : 0) / a.rate;
+  if (!(last < 4294967295.0))
+    throw trussseg::InputError("--start/--rate: cloud " + std::to_string(clouds) + " would be stamped " +
+                               trussseg::shortest(last) + " s, beyond ROS time's 2^32 s");
+}
+
+void write_bag(const Args& a, const std::vector<fs::path>& files, const fs::path& temporary) {
+  auto out = std::make_unique<rosbag::Bag>(temporary.string(), rosbag::bagmode::Write);
+  try {
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      const trussseg::PointCloud cloud = trussseg::read_pcd(files[i]);
+      trussseg::ros_adapter::Cloud2 msg = trussseg::ros_adapter::to_ros(cloud, a.frame_id);
+      msg.header.seq = static_cast<std::uint32_t>(i);
+      msg.header.stamp = ros::Time(a.start + static_cast<double>(i) / a.rate);
+      out->write(a.topic, msg.header.stamp, msg);
+    }
+    out->close();
+  } catch (...) {
+    // ~Bag closes the file again, which writes its index and, on a full disk, throws from the
+    // destructor (std::terminate): the half-written bag is left open until the process exits.
+    (void)out.release();
+    throw;
+  }
+}
 
 void run(const Args& a, CLI::App& app) {
   if (a.rate <= 0 || !std::isfinite(a.rate)) throw trussseg::InputError("--rate: must be a positive number of Hz");
@@ -56,18 +86,22 @@ void run(const Args& a, CLI::App& app) {
   if (simulate == !a.input.empty())
     throw trussseg::InputError(simulate ? "INPUT: give either a PCD directory or --count, not both"
                                         : "--count: required unless a PCD directory is given");
-  const fs::path bag(a.bag);
+  // The CLI's writer decides what -o may be (a link is written through, a device refused), before
+  // any scan is simulated.
+  if (!fs::path(a.bag).has_filename()) throw trussseg::InputError("-o '" + a.bag + "': not a file name");
+  const fs::path target = trussseg::output_target(a.bag);
+  const fs::path parent = target.parent_path().empty() ? fs::path(".") : target.parent_path();
   std::error_code ec;
-  if (fs::is_directory(bag, ec)) throw trussseg::InputError("-o " + a.bag + ": is a directory, expected a file");
-  const fs::path parent = bag.parent_path().empty() ? fs::path(".") : bag.parent_path();
   if (!fs::is_directory(parent, ec)) throw trussseg::InputError("-o " + a.bag + ": no such directory " + parent.string());
-  const std::string tag = "." + bag.filename().string() + ".tmp-" + std::to_string(::getpid());
+  const std::string name = target.filename().string();
+  trussseg::remove_stale_temporaries(parent, [&](const std::string& owner) { return owner == name; });
 
   RemoveOnExit scans;
   fs::path dir(a.input);
   if (simulate) {
     if (a.count < 1) throw trussseg::InputError("--count: must be at least 1");
-    if (a.jobs < 0) throw trussseg::InputError("--jobs: must be >= 0");
+    trussseg::cli::require_jobs(a.jobs);
+    check_stamps(a, static_cast<std::size_t>(a.count));
     trussseg::DatasetOptions o;
     o.count = static_cast<std::size_t>(a.count);
     o.seed = a.seed;
@@ -76,27 +110,13 @@ void run(const Args& a, CLI::App& app) {
     o.sensor = trussseg::load_sensor_model(a.sensor);
     std::optional<tbb::global_control> limit;
     if (a.jobs > 0) limit.emplace(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(a.jobs));
-    dir = scans.path = parent / (tag + "-scans");
+    // Named as the writer's temporaries (.NAME.tmp-PID-...): a killed run's scans go with the next run.
+    dir = scans.path = parent / ("." + name + ".tmp-" + std::to_string(::getpid()) + "-scans");
     trussseg::generate_dataset(o, dir);
   }
   const auto files = trussseg::list_pcd_files(dir);
-
-  // Written to a temporary sibling and renamed when complete: never a half-written bag.
-  RemoveOnExit partial{parent / (tag + ".bag")};
-  {
-    rosbag::Bag out(partial.path.string(), rosbag::bagmode::Write);
-    for (std::size_t i = 0; i < files.size(); ++i) {
-      const trussseg::PointCloud cloud = trussseg::read_pcd(files[i]);
-      trussseg::ros_adapter::Cloud2 msg = trussseg::ros_adapter::to_ros(cloud, a.frame_id);
-      msg.header.seq = static_cast<std::uint32_t>(i);
-      msg.header.stamp = ros::Time(a.start + static_cast<double>(i) / a.rate);
-      out.write(a.topic, msg.header.stamp, msg);
-    }
-    out.close();
-  }
-  fs::rename(partial.path, bag, ec);
-  if (ec) throw trussseg::InputError("-o " + a.bag + ": cannot write: " + ec.message());
-  partial.path.clear();
+  check_stamps(a, files.size());
+  trussseg::write_named_file_atomically(a.bag, [&](const fs::path& temporary) { write_bag(a, files, temporary); });
   std::printf("trussseg_bag: %zu clouds on %s into %s\n", files.size(), a.topic.c_str(), a.bag.c_str());
 }
 
@@ -119,6 +139,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed", a.seed, "dataset seed")->capture_default_str();
   app.add_flag("--unorganized", a.unorganized, "drop no-return rays (HEIGHT 1 clouds)");
   app.add_option("--jobs", a.jobs, "simulation threads (0 = all cores)")->capture_default_str();
+  trussseg::cli::refuse_signed_unsigned(app);
   try {
     app.parse(argc, argv);
     run(a, app);

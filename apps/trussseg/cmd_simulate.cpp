@@ -112,7 +112,7 @@ void add_simulate_command(CLI::App& app) {
                 "is refused otherwise)");
   cmd->callback([args] {
     if (args->count < 1) throw InputError("--count: must be at least 1");
-    if (args->jobs < 0 || args->jobs > 4096) throw InputError("--jobs: must be in [0, 4096]");
+    require_jobs(args->jobs);
     DatasetOptions o;
     parse_shard(args->shard, o);
     o.encoding = parse_pcd_encoding(args->encoding);

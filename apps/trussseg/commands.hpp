@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "trussseg/core/error.hpp"
+
 namespace trussseg::cli {
 
 void add_info_command(CLI::App& app);      // cmd_info.cpp
@@ -23,6 +25,27 @@ inline std::string join_names(const std::vector<std::string>& names) {
   std::string out;
   for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
   return out;
+}
+
+/// CLI11 converts "-1" for an unsigned option by wrapping it (--seed -1 became 2^64 - 1): every
+/// unsigned option of `app` and of its subcommands refuses a sign. Signed and bounded options check
+/// their own ranges.
+inline void refuse_signed_unsigned(CLI::App& app) {
+  for (auto* opt : app.get_options())
+    if (opt->get_type_name() == "UINT")
+      opt->check(CLI::Validator(
+          [](std::string& v) {
+            return v.find_first_not_of("0123456789") == std::string::npos && !v.empty()
+                       ? std::string()
+                       : std::string("must be a non-negative integer, got '" + v + "'");
+          },
+          "UINT"));
+  for (auto* sub : app.get_subcommands({})) refuse_signed_unsigned(*sub);
+}
+
+/// --jobs of the simulating tools: 0 (all cores) to 4096 threads.
+inline void require_jobs(int jobs) {
+  if (jobs < 0 || jobs > 4096) throw InputError("--jobs: must be in [0, 4096]");
 }
 
 }  // namespace trussseg::cli

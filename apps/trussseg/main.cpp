@@ -32,18 +32,7 @@ int main(int argc, char** argv) {
   add_train_command(app);
   add_verify_command(app);
 
-  // CLI11 converts "-1" for an unsigned option by wrapping it (--seed -1 became 2^64 - 1): every
-  // unsigned option refuses a sign. Signed and bounded options check their own ranges.
-  for (auto* sub : app.get_subcommands({}))
-    for (auto* opt : sub->get_options())
-      if (opt->get_type_name() == "UINT")
-        opt->check(CLI::Validator(
-            [](std::string& v) {
-              return v.find_first_not_of("0123456789") == std::string::npos && !v.empty()
-                         ? std::string()
-                         : std::string("must be a non-negative integer, got '" + v + "'");
-            },
-            "UINT"));
+  refuse_signed_unsigned(app);
 
   // CLI11 reports an unknown first word only as "a subcommand is required"; name it instead.
   if (argc > 1 && argv[1][0] != '-') {

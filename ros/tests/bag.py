@@ -5,9 +5,16 @@
    point's x, y, z and label equal to the scans `trussseg simulate` writes with the same options.
 2. Converting that PCD directory gives the same clouds; --unorganized clouds have height 1.
 3. Bad options exit 2 with one line and leave no bag (nor a temporary) behind.
+4. Hostile input (issue 33): a sensor beyond +-1e6 m, a full disk (a file size limit), a FIFO or
+   device as -o, stamps beyond ROS time, a signed --seed, --jobs 100000 are refused within 10 s with
+   exit 2 and one line, changing nothing; a symbolic link is written through; a killed run's
+   temporaries (scans folder included) go with the next run.
 Usage: python3 bag.py <build-dir> <source-dir>
 """
 import os
+import resource
+import signal
+import stat
 import subprocess
 import sys
 import tempfile
@@ -80,5 +87,68 @@ with tempfile.TemporaryDirectory() as scratch:
     out = subprocess.run([bag_exe, scans, "-o", os.path.join(scratch, "no", "dir.bag")], capture_output=True, text=True)
     check(out.returncode == 2 and len(out.stderr.strip().splitlines()) == 1, "a missing output directory: exit 2, one line")
     check(sorted(os.listdir(scratch)) == before, f"failed runs leave nothing: {sorted(os.listdir(scratch))}")
+
+
+
+def refused(argv, needle, what, **kw):
+    out = subprocess.run([bag_exe, *argv], capture_output=True, text=True, timeout=10, **kw)
+    lines = out.stderr.strip().splitlines()
+    check(out.returncode == 2 and len(lines) == 1 and needle in lines[0],
+          f"{what}: exit 2 with one line naming {needle}, got {out.returncode}: {lines}")
+
+
+def small_files():
+    # A 2 MB file size limit (SIGXFSZ ignored: writes fail as on a full disk, without root or a mount).
+    signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    resource.setrlimit(resource.RLIMIT_FSIZE, (2 << 20, 2 << 20))
+
+
+with tempfile.TemporaryDirectory() as scratch:
+    scans = os.path.join(scratch, "scans")
+    run(trussseg, "simulate", "--scene", "ortho-test", "--count", "3", "--seed", "41", "--out", scans)
+    out_bag = os.path.join(scratch, "out.bag")
+    for x in ("1e20", "1e7"):
+        far = os.path.join(scratch, "far.yaml")
+        with open(far, "w") as f:
+            f.write(f"name: far\nplacement: fixed\nfixed_sensor_position: [{x}, 0, 1.5]\n"
+                    "structure:\n  layout: orthogonal\n  size: [4, 4, 4]\n")
+        refused(["--count", "1", "--scene", far, "-o", out_bag], "fixed_sensor_position", f"sensor at {x}")
+    refused([scans, "-o", out_bag], "-o " + out_bag + ": ", "a full disk", preexec_fn=small_files)
+    refused([scans, "-o", out_bag, "--rate", "1e-300"], "beyond ROS time", "--rate 1e-300")
+    refused([scans, "-o", out_bag, "--start", "4000000000", "--rate", "1e-9"], "beyond ROS time", "--start 4e9")
+    refused(["--count", "1", "--seed", "-1", "-o", out_bag], "must be a non-negative integer", "--seed -1")
+    refused(["--count", "1", "--jobs", "100000", "-o", out_bag], "--jobs: must be in [0, 4096]", "--jobs 100000")
+    fifo = os.path.join(scratch, "out.fifo")
+    os.mkfifo(fifo)
+    refused([scans, "-o", fifo], "not a regular file", "a FIFO as -o")
+    check(stat.S_ISFIFO(os.lstat(fifo).st_mode), "the FIFO is still a FIFO")
+    if os.geteuid() == 0:  # mknod needs CAP_MKNOD
+        null = os.path.join(scratch, "null")
+        os.mknod(null, stat.S_IFCHR | 0o666, os.makedev(1, 3))
+        refused([scans, "-o", null], "not a regular file", "a character device as -o")
+        check(stat.S_ISCHR(os.lstat(null).st_mode), "the device is still a device")
+        os.remove(null)
+    os.remove(fifo)
+    check(sorted(os.listdir(scratch)) == ["far.yaml", "scans"], f"refusals leave nothing: {os.listdir(scratch)}")
+
+    # A killed run's temporaries (a dead writer's pid) are removed by the next run, a live one's kept.
+    dead = subprocess.Popen(["true"])
+    dead.wait()
+    stale_dir = os.path.join(scratch, f".stale.bag.tmp-{dead.pid}-scans")
+    os.mkdir(stale_dir)
+    open(os.path.join(stale_dir, "00000.pcd"), "w").close()
+    stale_file = os.path.join(scratch, f".stale.bag.tmp-{dead.pid}-1-0")
+    live_file = os.path.join(scratch, f".stale.bag.tmp-{os.getpid()}-1-0")
+    for p in (stale_file, live_file):
+        open(p, "w").close()
+    run(bag_exe, scans, "-o", os.path.join(scratch, "stale.bag"))
+    check(not os.path.exists(stale_dir) and not os.path.exists(stale_file), "a killed run's temporaries removed")
+    check(os.path.exists(live_file), "a live writer's temporary kept")
+    # Written through a symbolic link: the link stays, its target becomes the bag.
+    target = os.path.join(scratch, "target.bag")
+    open(target, "w").close()
+    os.symlink(target, out_bag)
+    run(bag_exe, scans, "-o", out_bag)
+    check(os.path.islink(out_bag) and len(messages(target)) == 3, "-o through a link writes the link's target")
 
 harness.finish("bag test")

@@ -41,11 +41,18 @@ void remove_quietly(const std::filesystem::path& p) {
   std::filesystem::remove(p, ec);
 }
 
-/// Where the bytes go: `path` itself, or, when it is a symbolic link, the file it points to (as
-/// `cp` does), so that the rename replaces the target and the link stays. An existing output that
-/// is not a regular file (a device such as /dev/null, a FIFO, a socket) is refused: renaming onto
-/// it would replace the node itself.
-std::filesystem::path resolve_output(const std::filesystem::path& path) {
+bool process_alive(long pid) {
+  if (pid <= 0) return true;  // unknown: keep the file
+  return ::kill(pid_t(pid), 0) == 0 || errno != ESRCH;
+}
+
+}  // namespace
+
+// Where the bytes go: `path` itself, or, when it is a symbolic link, the file it points to (as
+// `cp` does), so that the rename replaces the target and the link stays. An existing output that
+// is not a regular file (a device such as /dev/null, a FIFO, a socket) is refused: renaming onto
+// it would replace the node itself.
+std::filesystem::path output_target(const std::filesystem::path& path) {
   std::error_code ec;
   std::filesystem::path target = path;
   const auto link_status = std::filesystem::symlink_status(path, ec);
@@ -64,33 +71,32 @@ std::filesystem::path resolve_output(const std::filesystem::path& path) {
   return target;
 }
 
-bool process_alive(long pid) {
-  if (pid <= 0) return true;  // unknown: keep the file
-  return ::kill(pid_t(pid), 0) == 0 || errno != ESRCH;
+void write_named_file_atomically(const std::filesystem::path& path,
+                                 const std::function<void(const std::filesystem::path&)>& fill) {
+  if (path.empty() || !path.has_filename()) throw InputError("'" + path.string() + "': not a file name");
+  const std::filesystem::path target = output_target(path);
+  const std::filesystem::path tmp = temporary_sibling(target);
+  try {
+    fill(tmp);
+    std::error_code ec;
+    std::filesystem::rename(tmp, target, ec);
+    if (ec) throw InputError(path.string() + ": cannot rename the temporary file into place: " + ec.message());
+  } catch (...) {
+    remove_quietly(tmp);
+    throw;
+  }
 }
 
-}  // namespace
-
 void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& fill) {
-  if (path.empty() || !path.has_filename()) throw InputError("'" + path.string() + "': not a file name");
-  const std::filesystem::path target = resolve_output(path);
-  const std::filesystem::path tmp = temporary_sibling(target);
-  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-  if (!out) throw InputError(path.string() + ": cannot write (directory missing or not writable)");
-  try {
+  write_named_file_atomically(path, [&](const std::filesystem::path& tmp) {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path.string() + ": cannot write (directory missing or not writable)");
     fill(out);
     out.flush();
     if (!out.good()) throw InputError(path.string() + ": write failed (disk full?)");
     out.close();
     if (out.fail()) throw InputError(path.string() + ": write failed (disk full?)");
-    std::error_code ec;
-    std::filesystem::rename(tmp, target, ec);
-    if (ec) throw InputError(path.string() + ": cannot rename the temporary file into place: " + ec.message());
-  } catch (...) {
-    if (out.is_open()) out.close();
-    remove_quietly(tmp);
-    throw;
-  }
+  });
 }
 
 std::size_t remove_stale_temporaries(const std::filesystem::path& dir,
@@ -106,11 +112,12 @@ std::size_t remove_stale_temporaries(const std::filesystem::path& dir,
     const auto r = std::from_chars(begin, name.data() + name.size(), pid);
     if (r.ec != std::errc() || r.ptr == begin || *r.ptr != '-') continue;  // not .NAME.tmp-PID-SALT-N
     std::error_code type_ec;
-    if (!entry.is_regular_file(type_ec) || entry.is_symlink(type_ec)) continue;
+    const bool directory = entry.is_directory(type_ec);
+    if ((!directory && !entry.is_regular_file(type_ec)) || entry.is_symlink(type_ec)) continue;
     if (owns && !owns(name.substr(1, mark - 1))) continue;
     if (process_alive(pid)) continue;
     std::error_code rm;
-    if (std::filesystem::remove(entry.path(), rm)) ++removed;
+    if (directory ? std::filesystem::remove_all(entry.path(), rm) > 0 : std::filesystem::remove(entry.path(), rm)) ++removed;
   }
   return removed;
 }

@@ -17,9 +17,21 @@ namespace trussseg {
 /// would replace the node itself.
 void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& fill);
 
+/// The same for writers that open the file themselves (rosbag): `fill` writes the temporary file it
+/// is given (a path that does not exist yet); whatever `fill` throws removes it and propagates.
+void write_named_file_atomically(const std::filesystem::path& path,
+                                 const std::function<void(const std::filesystem::path& temporary)>& fill);
+
+/// The file write_file_atomically(path) replaces: `path`, or the target of the symbolic link `path`.
+/// Throws InputError for a path it would refuse (a directory, a device, FIFO or socket, a link
+/// loop), so that a tool can refuse its output before the work that produces it.
+std::filesystem::path output_target(const std::filesystem::path& path);
+
 /// Removes the temporaries that write_file_atomically() left in `dir` (killed writers): only files
 /// named `.NAME.tmp-PID-*` whose writer PID no longer runs and, if `owns` is given, whose NAME it
-/// accepts. Another writer's temporary in flight is never touched. Returns how many were removed.
+/// accepts. A directory of such a name (a killed tool's scratch folder, trussseg_bag's scans) is
+/// removed whole; a symbolic link never. Another writer's temporary in flight is never touched.
+/// Returns how many were removed.
 std::size_t remove_stale_temporaries(const std::filesystem::path& dir,
                                      const std::function<bool(const std::string&)>& owns = {});
 
