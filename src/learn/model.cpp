@@ -135,9 +135,30 @@ struct ToJson {
   }
 };
 
+// Bounds of what a model.json may ask for: a width of 2e9 made libtorch allocate terabytes and
+// fail with a stack trace. The shipped models use widths up to 1024 and a few million weights.
+constexpr int kMaxWidth = 16384;
+constexpr std::size_t kMaxListLength = 64;
+constexpr double kMaxWeights = double(1 << 28);  // 1 GiB of float32
+
 bool positive(const std::vector<int>& v) {
-  return std::all_of(v.begin(), v.end(), [](int w) { return w > 0; });
+  return v.size() <= kMaxListLength && std::all_of(v.begin(), v.end(), [](int w) { return w > 0 && w <= kMaxWidth; });
 }
+
+/// The weights of consecutive layers of these widths (a lower bound of the network's size).
+double chain_weights(const std::vector<int>& v) {
+  double n = 0;
+  for (std::size_t i = 1; i < v.size(); ++i) n += double(v[i - 1]) * double(v[i]);
+  return n;
+}
+
+void check_weights(double weights, const std::string& source) {
+  if (weights > kMaxWeights)
+    throw InputError(source + ": the layers would hold more than 2^28 weights (" + std::to_string(std::llround(weights)) +
+                     "); not a model this program wrote");
+}
+
+bool bounded(int v, int max) { return v > 0 && v <= max; }
 
 bool finite_non_negative(float v) { return v >= 0 && std::isfinite(v); }
 
@@ -150,8 +171,10 @@ void check_ptv3_spec(const PTv3Spec& a, const std::string& source) {
   if (a.dec_depths.size() != n - 1 || a.dec_channels.size() != n - 1 || a.dec_heads.size() != n - 1 || a.dec_patch.size() != n - 1)
     throw InputError(source + ": ptv3 needs one decoder stage fewer than encoder stages");
   if (!positive(a.enc_depths) || !positive(a.enc_channels) || !positive(a.enc_heads) || !positive(a.enc_patch) ||
-      !positive(a.dec_depths) || !positive(a.dec_channels) || !positive(a.dec_heads) || !positive(a.dec_patch) || a.stem_kernel < 1)
-    throw InputError(source + ": ptv3 depths, widths, heads, patch sizes and the stem kernel must be positive");
+      !positive(a.dec_depths) || !positive(a.dec_channels) || !positive(a.dec_heads) || !positive(a.dec_patch) ||
+      !bounded(a.stem_kernel, 9))
+    throw InputError(source + ": ptv3 depths, widths, heads and patch sizes must be in [1, 16384], the stem kernel in [1, 9]");
+  check_weights(chain_weights(a.enc_channels) + chain_weights(a.dec_channels), source);
   for (std::size_t s = 0; s < n; ++s)
     if (a.enc_channels[s] % a.enc_heads[s] != 0 || (s + 1 < n && a.dec_channels[s] % a.dec_heads[s] != 0))
       throw InputError(source + ": ptv3 channels must be multiples of the heads of their stage");
@@ -183,6 +206,7 @@ ModelSpec model_spec_from_json(const nlohmann::json& j, const std::string& sourc
       a.head = j.at("head_mlp").get<std::vector<int>>();
       a.norm = parse_norm(j.value("norm", std::string("batch")), source);
       ok = positive(a.local) && positive(a.global) && positive(a.head);
+      if (ok) check_weights(chain_weights(a.local) + chain_weights(a.global) + chain_weights(a.head), source);
       s.arch = a;
     } else if (kind == "pointnet2") {
       PointNet2Spec a;
@@ -191,9 +215,17 @@ ModelSpec model_spec_from_json(const nlohmann::json& j, const std::string& sourc
                         l.at("mlp").get<std::vector<int>>()});
       a.fp = j.at("feature_propagation").get<std::vector<std::vector<int>>>();
       a.head = j.at("head_mlp").get<std::vector<int>>();
-      ok = positive(a.head);
-      for (const auto& l : a.sa) ok = ok && positive(l.mlp);
-      for (const auto& l : a.fp) ok = ok && positive(l);
+      ok = positive(a.head) && a.sa.size() <= kMaxListLength && a.fp.size() <= kMaxListLength;
+      double weights = chain_weights(a.head);
+      for (const auto& l : a.sa) {
+        ok = ok && positive(l.mlp) && bounded(l.npoint, 1 << 20) && bounded(l.nsample, 4096);
+        weights += chain_weights(l.mlp);
+      }
+      for (const auto& l : a.fp) {
+        ok = ok && positive(l);
+        weights += chain_weights(l);
+      }
+      if (ok) check_weights(weights, source);
       s.arch = a;
     } else if (kind == "minkunet34c") {
       MinkUNetSpec a;
@@ -210,8 +242,9 @@ ModelSpec model_spec_from_json(const nlohmann::json& j, const std::string& sourc
       const std::size_t n = a.encoder_planes.size();
       if (n == 0 || a.encoder_blocks.size() != n || a.decoder_planes.size() != n || a.decoder_blocks.size() != n)
         throw InputError(source + ": encoder and decoder need as many plane as block entries, the same number each");
-      ok = a.stem > 0 && a.stem_kernel > 0 && positive(a.encoder_planes) && positive(a.decoder_planes) &&
-           positive(a.encoder_blocks) && positive(a.decoder_blocks);
+      ok = bounded(a.stem, kMaxWidth) && bounded(a.stem_kernel, 9) && positive(a.encoder_planes) &&
+           positive(a.decoder_planes) && positive(a.encoder_blocks) && positive(a.decoder_blocks);
+      if (ok) check_weights(27 * (chain_weights(a.encoder_planes) + chain_weights(a.decoder_planes)), source);
       s.arch = a;
     } else if (kind == "ptv3") {
       PTv3Spec a;
@@ -238,7 +271,9 @@ ModelSpec model_spec_from_json(const nlohmann::json& j, const std::string& sourc
     }
     s.block = j.value("block_m", 0.f);
     if (!finite_non_negative(s.block)) throw InputError(source + ": block_m must be a non-negative length");
-    if (!ok) throw InputError(source + ": layer widths and depths must be positive");
+    if (!ok)
+      throw InputError(source + ": layer widths and depths must be in [1, 16384] (at most 64 per list), kernels in [1, 9], "
+                                "npoint in [1, 2^20], nsample in [1, 4096]");
     return s;
   } catch (const nlohmann::json::exception& e) {
     throw InputError(source + ": malformed architecture: " + e.what());

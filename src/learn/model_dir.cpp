@@ -15,6 +15,21 @@ namespace trussseg::learn {
 
 namespace fs = std::filesystem;
 
+std::string first_line(const c10::Error& e) {
+  const std::string what = e.what_without_backtrace();
+  return what.substr(0, what.find('\n'));
+}
+
+std::shared_ptr<SegmentationNet> make_model_checked(const ModelSpec& spec, const std::string& source) {
+  try {
+    return make_model(spec);
+  } catch (const c10::Error& e) {
+    throw InputError(source + ": cannot build the network (" + first_line(e) + ")");
+  } catch (const std::bad_alloc&) {
+    throw InputError(source + ": cannot build the network (out of memory)");
+  }
+}
+
 void save_weights(torch::nn::Module& module, const fs::path& path) {
   torch::serialize::OutputArchive archive;
   module.save(archive);
@@ -39,9 +54,7 @@ void load_weights(torch::nn::Module& module, const fs::path& path, const torch::
     archive.load_from(path.string(), device);
     module.load(archive);
   } catch (const c10::Error& e) {
-    std::string first = e.what_without_backtrace();
-    first = first.substr(0, first.find('\n'));
-    throw InputError(path.string() + ": weights do not load into this architecture (" + first + ")");
+    throw InputError(path.string() + ": weights do not load into this architecture (" + first_line(e) + ")");
   }
   std::size_t k = 0;
   auto check = [&](const std::string& name, const torch::Tensor& t) {
@@ -211,7 +224,8 @@ void write_model_dir(const fs::path& dir, const nlohmann::json& meta) {
 
 ModelSpec resample_spec(const ModelSpec& spec, int trained_points, int points) {
   if (trained_points < 1) throw InputError("input.points: the trained sample size must be at least 1");
-  if (points < 1) throw InputError("--points: must be at least 1 (0 = the model's own sample size)");
+  if (points < 1 || points > kMaxPoints)
+    throw InputError("--points: must be in [1, 1048576] (0 = the model's own sample size)");
   ModelSpec out = spec;
   if (auto* a = std::get_if<PointNet2Spec>(&out.arch))
     for (auto& level : a->sa)
@@ -231,13 +245,13 @@ LoadedModel load_model_dir(const fs::path& dir, const torch::Device& device, int
     m.spec = model_spec_from_json(m.meta.at("architecture"), json_path.string());
     const auto& input = m.meta.at("input");
     m.points = input.at("points").get<int>();
-    if (m.points < 1) throw InputError(json_path.string() + ": input.points must be >= 1");
+    if (m.points < 1 || m.points > kMaxPoints) throw InputError(json_path.string() + ": input.points must be in [1, 1048576]");
     m.normals = normals_from_json(input.at("normals"));
     m.threshold_pr = m.meta.at("thresholds").at("pr").at("threshold").get<double>();
     m.threshold_roc = m.meta.at("thresholds").at("roc").at("threshold").get<double>();
     // Models from before test-time voting have no "inference" key: a single pass.
     if (m.meta.contains("inference")) m.votes = m.meta["inference"].value("votes", 1);
-    if (m.votes < 1) throw InputError(json_path.string() + ": inference.votes must be >= 1");
+    if (m.votes < 1 || m.votes > kMaxVotes) throw InputError(json_path.string() + ": inference.votes must be in [1, 1000]");
   } catch (const nlohmann::json::exception& e) {
     throw InputError(json_path.string() + ": malformed model description: " + e.what());
   }
@@ -246,7 +260,7 @@ LoadedModel load_model_dir(const fs::path& dir, const torch::Device& device, int
     m.points = points;
   }
   m.device = device;
-  m.net = make_model(m.spec);
+  m.net = make_model_checked(m.spec, json_path.string());
   load_weights(*m.net, dir / "model.pt", device);
   m.net->eval();
   return m;

@@ -124,6 +124,16 @@ void save_optimizer(torch::optim::Optimizer& optim, const fs::path& path) {
   write_file_atomically(path, [&](std::ostream& out) { archive.save_to(out); });
 }
 
+void load_optimizer(torch::optim::Optimizer& optim, const fs::path& path, const torch::Device& device) {
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(path.string(), device);
+    optim.load(archive);
+  } catch (const c10::Error& e) {
+    throw InputError(path.string() + ": not this run's optimiser state (" + first_line(e) + ")");
+  }
+}
+
 /// One training sample of a scan into the batch: a random block, a crop or a point sample of the
 /// whole scan as the network takes them, turned and jittered.
 void add_training_sample(BatchBuilder& builder, const ScanData& scan, const TrainOptions& opt, std::mt19937_64& rng) {
@@ -272,9 +282,25 @@ std::vector<std::uint8_t> threshold_scores(const std::vector<float>& s, double t
   return pred;
 }
 
+// Every file of the unfinished run loads into the network and optimiser it continues, the best
+// weights so far (model.pt) into a second copy: a corrupt file is refused before the first step,
+// not after the epochs that follow it.
+void load_resumed(SegmentationNet& net, torch::optim::Optimizer& optim, const TrainOptions& opt, const fs::path& out_dir,
+                  const torch::Device& device) {
+  load_weights(net, out_dir / "checkpoint.pt", device);
+  load_optimizer(optim, out_dir / "optimizer.pt", device);
+  const auto best = make_model_checked(opt.model, out_dir.string());
+  load_weights(*best, out_dir / "model.pt", device);
+}
+
 }  // namespace
 
-void check_resumable(const TrainOptions& options, const fs::path& out_dir) { resumable_state(options, out_dir); }
+void check_resumable(const TrainOptions& options, const fs::path& out_dir) {
+  resumable_state(options, out_dir);
+  const auto net = make_model_checked(options.model, out_dir.string());
+  NetOptimiser optim = make_optimiser(*net, options);
+  load_resumed(*net, optim.get(), options, out_dir, torch::kCPU);
+}
 
 TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<ScanData>& val,
                          const TrainOptions& opt, const fs::path& out_dir, const TrainCallbacks& cb) {
@@ -288,7 +314,7 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
   fs::create_directories(out_dir);
 
   torch::manual_seed(opt.seed);
-  auto net = make_model(opt.model);
+  auto net = make_model_checked(opt.model, out_dir.string());
   net->to(device);
   NetOptimiser net_optim = make_optimiser(*net, opt);
   const PointTransformerV3* transformer = net_optim.transformer;
@@ -310,10 +336,7 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
     } catch (const nlohmann::json::exception& e) {
       throw InputError(state_path.filename().string() + ": malformed training state: " + e.what());
     }
-    load_weights(*net, ckpt, device);
-    torch::serialize::InputArchive archive;
-    archive.load_from(optim_ckpt.string(), device);
-    optim.load(archive);
+    load_resumed(*net, optim, opt, out_dir, device);
   }
 
   SegmentationNet& model = *net;

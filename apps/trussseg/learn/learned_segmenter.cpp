@@ -15,13 +15,8 @@ namespace trussseg::cli {
 
 namespace {
 
-// A threshold as given ("pr", "roc" or a number in [0, 1]) as the score a point must reach.
-double resolve_threshold(const std::string& name, const learn::LoadedModel& model) {
-  // PTv3 decides by argmax over its two classes, no threshold (paper §6.1.2): score > 0.5, a tie
-  // going to the background as torch.argmax breaks it. A number given explicitly still applies.
-  const bool argmax = std::holds_alternative<learn::PTv3Spec>(model.spec.arch);
-  if (name == "pr") return argmax ? std::nextafter(0.5, 1.0) : model.threshold_pr;
-  if (name == "roc") return argmax ? std::nextafter(0.5, 1.0) : model.threshold_roc;
+// A threshold given as a number: in [0, 1].
+double number_threshold(const std::string& name) {
   double threshold = 0;
   const char* b = name.data();
   const char* e = b + name.size();
@@ -31,12 +26,29 @@ double resolve_threshold(const std::string& name, const learn::LoadedModel& mode
   return threshold;
 }
 
+// A threshold as given ("pr", "roc" or a number in [0, 1]) as the score a point must reach.
+double resolve_threshold(const std::string& name, const learn::LoadedModel& model) {
+  // PTv3 decides by argmax over its two classes, no threshold (paper §6.1.2): score > 0.5, a tie
+  // going to the background as torch.argmax breaks it. A number given explicitly still applies.
+  const bool argmax = std::holds_alternative<learn::PTv3Spec>(model.spec.arch);
+  if (name == "pr") return argmax ? std::nextafter(0.5, 1.0) : model.threshold_pr;
+  if (name == "roc") return argmax ? std::nextafter(0.5, 1.0) : model.threshold_roc;
+  return number_threshold(name);
+}
+
 }  // namespace
 
 CloudSegmenter make_learned_segmenter(const LearnedOptions& options) {
+  // The options first: loading a model takes seconds.
+  if (options.votes < 0 || options.votes > learn::kMaxVotes)
+    throw InputError("--votes: must be in [1, 1000] (0 = the model's own)");
+  if (options.points < 0 || options.points > learn::kMaxPoints)
+    throw InputError("--points: must be in [1, 1048576] (0 = the model's own)");
+  for (const auto& name : options.more_thresholds)
+    if (name != "pr" && name != "roc") number_threshold(name);
+  if (options.threshold != "pr" && options.threshold != "roc") number_threshold(options.threshold);
   const torch::Device device = learn::parse_device(options.device);
   auto model = std::make_shared<learn::LoadedModel>(learn::load_model_dir(options.model_dir, device, options.points));
-  if (options.votes < 0) throw InputError("--votes: must be at least 1 (0 = the model's own)");
   const double threshold = resolve_threshold(options.threshold, *model);
   std::vector<double> more;
   for (const auto& name : options.more_thresholds) more.push_back(resolve_threshold(name, *model));

@@ -15,6 +15,11 @@
 
 namespace trussseg::learn {
 
+/// Bounds of the passes and samples per scan, given as options or read from model.json: a million
+/// passes ran for minutes on one scan. 2^20 samples is the sparse networks' "every point".
+inline constexpr int kMaxVotes = 1000;
+inline constexpr int kMaxPoints = 1 << 20;
+
 struct LoadedModel {
   ModelSpec spec;
   int points = 8192;
@@ -25,6 +30,12 @@ struct LoadedModel {
   std::shared_ptr<SegmentationNet> net;  ///< in eval mode, on `device`
   torch::Device device{torch::kCPU};
 };
+
+/// The first line of a libtorch error, without its backtrace: for one-line InputError messages.
+std::string first_line(const c10::Error& e);
+
+/// make_model(spec), with libtorch's refusals (out of memory) as InputError naming `source`.
+std::shared_ptr<SegmentationNet> make_model_checked(const ModelSpec& spec, const std::string& source);
 
 /// Saves a module's parameters and buffers atomically (temporary file + rename).
 void save_weights(torch::nn::Module& module, const std::filesystem::path& path);
