@@ -32,6 +32,7 @@
 #include "methods.hpp"
 #include "trussseg/core/allocator.hpp"
 #include "trussseg/core/error.hpp"
+#include "trussseg/core/shortest_text.hpp"
 #include "trussseg/io/cloud_checks.hpp"
 
 namespace {
@@ -40,16 +41,46 @@ using Clock = std::chrono::steady_clock;
 
 double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
+std::string type_name(XmlRpc::XmlRpcValue& v) {
+  switch (v.getType()) {
+    case XmlRpc::XmlRpcValue::TypeBoolean: return "a boolean";
+    case XmlRpc::XmlRpcValue::TypeInt: return "an integer";
+    case XmlRpc::XmlRpcValue::TypeDouble: return "a number";
+    case XmlRpc::XmlRpcValue::TypeString: return "a string";
+    default: return "a list or map";
+  }
+}
+
+// The parameter server types what it is given (`_points:=abc` is a string, `_threshold:=0.5` a
+// number), and NodeHandle::param falls back to the default on a type it did not ask for: each
+// parameter is read as it comes and a wrong type refused at start.
+void read_param(const ros::NodeHandle& pnh, const std::string& name, std::string& value, bool number_ok = false) {
+  XmlRpc::XmlRpcValue v;
+  if (!pnh.getParam(name, v)) return;
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeString) value = static_cast<std::string&>(v);
+  else if (number_ok && v.getType() == XmlRpc::XmlRpcValue::TypeDouble) value = trussseg::shortest(static_cast<double&>(v));
+  else if (number_ok && v.getType() == XmlRpc::XmlRpcValue::TypeInt) value = std::to_string(static_cast<int&>(v));
+  else throw trussseg::InputError("~" + name + ": must be a " + (number_ok ? "string or a number" : "string") + ", got " + type_name(v));
+}
+
+void read_param(const ros::NodeHandle& pnh, const std::string& name, int& value) {
+  XmlRpc::XmlRpcValue v;
+  if (!pnh.getParam(name, v)) return;
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeInt)
+    throw trussseg::InputError("~" + name + ": must be an integer, got " + type_name(v));
+  value = static_cast<int&>(v);
+}
+
 trussseg::cli::MethodOptions read_method_options(const ros::NodeHandle& pnh) {
   trussseg::cli::MethodOptions o;
-  pnh.param<std::string>("method", o.method, o.method);
-  pnh.param<std::string>("mode", o.mode, o.mode);
-  pnh.param<std::string>("config", o.config, o.config);
-  pnh.param<std::string>("model", o.learned.model_dir, o.learned.model_dir);
-  pnh.param<std::string>("threshold", o.learned.threshold, o.learned.threshold);
-  pnh.param<std::string>("device", o.learned.device, o.learned.device);
-  pnh.param<int>("points", o.learned.points, o.learned.points);
-  pnh.param<int>("votes", o.learned.votes, o.learned.votes);
+  read_param(pnh, "method", o.method);
+  read_param(pnh, "mode", o.mode);
+  read_param(pnh, "config", o.config);
+  read_param(pnh, "model", o.learned.model_dir);
+  read_param(pnh, "threshold", o.learned.threshold, true);
+  read_param(pnh, "device", o.learned.device);
+  read_param(pnh, "points", o.learned.points);
+  read_param(pnh, "votes", o.learned.votes);
   if (o.method != "analytical" && o.method != "learned")
     throw trussseg::InputError("~method: '" + o.method + "' is not analytical or learned");
   if (o.learned.points < 0) throw trussseg::InputError("~points: must be >= 0");
@@ -59,12 +90,11 @@ trussseg::cli::MethodOptions read_method_options(const ros::NodeHandle& pnh) {
 
 class SegmentationNode {
  public:
-  SegmentationNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, trussseg::cli::CloudSegmenter segmenter)
+  SegmentationNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& input,
+                   trussseg::cli::CloudSegmenter segmenter)
       : segmenter_(std::move(segmenter)) {
     segmented_ = pnh.advertise<trussseg::ros_adapter::Cloud2>("segmented", 1);
     structure_ = pnh.advertise<trussseg::ros_adapter::Cloud2>("structure", 1);
-    std::string input;
-    pnh.param<std::string>("input", input, "/os1_cloud_node/points");
     // Queue size 1: the newest cloud replaces a waiting one (see the file comment). No Nagle delay:
     // a cloud is one large write, and waiting for more would only add latency.
     input_ = nh.subscribe(input, 1, &SegmentationNode::on_cloud, this, ros::TransportHints().tcpNoDelay());
@@ -112,7 +142,9 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "trussseg");
   ros::NodeHandle nh, pnh("~");
   trussseg::cli::CloudSegmenter segmenter;
+  std::string input = "/os1_cloud_node/points";
   try {
+    read_param(pnh, "input", input);
     segmenter = trussseg::cli::make_segmenter(read_method_options(pnh));
   } catch (const trussseg::InputError& e) {
     // make_segmenter speaks of the CLI's options (--model, --method learned); here they are the
@@ -129,7 +161,7 @@ int main(int argc, char** argv) {
     ROS_FATAL("trussseg_node: internal error: %s", e.what());
     return 1;
   }
-  SegmentationNode node(nh, pnh, std::move(segmenter));
+  SegmentationNode node(nh, pnh, input, std::move(segmenter));
   ros::spin();
   return 0;
 }

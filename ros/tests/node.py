@@ -8,8 +8,9 @@
 2. Malformed clouds (no x field, a point_step shorter than the fields, data shorter than
    height * row_step) are each logged in exactly one line and dropped (nothing is published for
    them), and the node then serves the next valid cloud.
-3. A bad parameter (~method learned without ~model, an unknown ~mode) ends the node at start with
-   exit code 2 and one line naming it.
+3. A bad parameter (~method learned without ~model, an unknown ~mode, a parameter of the wrong type
+   such as `_points:=abc`, a ~threshold of 7, ~votes beyond 1000) ends the node at start with exit
+   code 2 and one line naming it.
 4. roslaunch resolves ros/launch/trussseg.launch to the built node (build/ros is a package path) and
    loads ros/config/sample.yaml; the node runs with the sample config's parameters.
 With method options after the directories (e.g. --method learned --model DIR), the node runs with
@@ -66,8 +67,18 @@ with tempfile.TemporaryDirectory() as scratch:
         check(out.returncode == 0 and "/trussseg/input: /test/points" in out.stdout and
               "/trussseg/method: analytical" in out.stdout, f"the launch file loads the sample config: {out.stdout} {out.stderr}")
         # A bad parameter ends the node at start: exit code 2 and one line naming the parameter.
+        # Parameters are typed by the parameter server: a wrong type is refused, a number where a
+        # threshold may be one is read as that number (7: out of range), never a silent default.
+        model_dir = os.path.join(sys.argv[2], "models", "pointnet-vnc")
+        learned = ["_method:=learned", f"_model:={model_dir}"]
         for k, (params, needle) in enumerate(((["_method:=learned"], "~model: required with ~method learned"),
-                                              (["_mode:=nope"], "unknown analytical mode 'nope'"))):
+                                              (["_mode:=nope"], "unknown analytical mode 'nope'"),
+                                              (["_points:=abc"], "~points: must be an integer, got a string"),
+                                              (["_input:=5"], "~input: must be a string, got an integer"),
+                                              (["_threshold:=true"], "~threshold: must be a string or a number, got a boolean"),
+                                              ([*learned, "_threshold:=7"], "~threshold: '7' is not pr, roc or a number"),
+                                              ([*learned, "_threshold:=0.5", "_votes:=2000"],
+                                               "~votes: must be in [1, 1000]"))):
             # (a name of its own each: private parameters stay on the parameter server)
             out = subprocess.run([node_exe, f"__name:=bad_node_{k}", *params], env=core.env, capture_output=True, text=True,
                                  timeout=60)
