@@ -1,4 +1,5 @@
 // trussseg verify DIR: checks a simulated dataset against its manifest (see sim/dataset.hpp).
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -25,7 +26,9 @@ void add_verify_command(CLI::App& app) {
       std::fprintf(stderr, "verify: %s\n",
                    printable(*dir + "/" + problems[i].file + ": " + problems[i].what).c_str());
     if (problems.size() > kShown) std::fprintf(stderr, "verify: ... and %zu more\n", problems.size() - kShown);
-    throw InputError(*dir + ": " + std::to_string(problems.size()) +
+    std::uint64_t scans = 0;
+    for (const auto& p : problems) scans += p.scans;
+    throw InputError(*dir + ": " + std::to_string(scans) +
                      " scan(s) missing or damaged; re-run the same simulate command to redo them");
   });
 }

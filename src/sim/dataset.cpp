@@ -7,6 +7,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <charconv>
 #include <cmath>
@@ -30,7 +31,7 @@ namespace {
 
 void validate(const DatasetOptions& o) {
   if (o.count < 1) throw InputError("--count: must be at least 1");
-  if (o.count > 100000000) throw InputError("--count: more than 100000000 scans");
+  if (o.count > kMaxDatasetScans) throw InputError("--count: more than 100000000 scans");
   if (o.shard_count < 1) throw InputError("--shard: the shard count must be at least 1");
   if (o.shard_index >= o.shard_count)
     throw InputError("--shard: index " + std::to_string(o.shard_index) + " is not in [0, " + std::to_string(o.shard_count) + ")");
@@ -145,6 +146,7 @@ Manifest read_manifests(const std::filesystem::path& dir) {
     std::istringstream in(text);
     std::string line;
     while (std::getline(in, line)) {
+      if (line.ends_with('\r')) line.pop_back();  // a manifest saved with CRLF line ends
       const auto c1 = line.find(','), c2 = line.find(',', c1 == std::string::npos ? c1 : c1 + 1);
       if (c1 == std::string::npos || c2 == std::string::npos || line.size() != c2 + 17) continue;
       ManifestEntry e;
@@ -309,7 +311,10 @@ std::uint64_t content_hash(const std::vector<std::uint8_t>& bytes) {
   return h;
 }
 
-std::vector<DatasetProblem> verify_dataset(const std::filesystem::path& dir) {
+namespace {
+
+/// The dataset.json scan count of `dir`, bounded as simulate bounds it.
+std::uint64_t dataset_count(const std::filesystem::path& dir) {
   const std::filesystem::path json_path = dir / "dataset.json";
   nlohmann::json j;
   try {
@@ -321,22 +326,69 @@ std::vector<DatasetProblem> verify_dataset(const std::filesystem::path& dir) {
       !j["count"].is_number_unsigned())
     throw InputError(json_path.string() + ": not a trussseg dataset.json");
   const std::uint64_t count = j["count"].get<std::uint64_t>();
+  if (count < 1 || count > kMaxDatasetScans)
+    throw InputError(json_path.string() + ": count " + std::to_string(count) + " is not in [1, 100000000]");
+  return count;
+}
+
+/// The index of a scan file name ("00042.pcd" -> 42), or nullopt for any other name.
+std::optional<std::uint64_t> scan_index(const std::string& name) {
+  std::uint64_t i = 0;
+  if (!is_scan_name(name)) return std::nullopt;
+  const auto r = std::from_chars(name.data(), name.data() + name.size() - 4, i);
+  if (r.ec != std::errc() || scan_file_name(i) != name) return std::nullopt;
+  return i;
+}
+
+/// What is wrong with the present scan `file`, or "".
+std::string scan_problem(const std::filesystem::path& dir, const std::string& file, const Manifest& m) {
+  const auto e = entry_of(dir / file);
+  if (!e) return "not a readable regular file";
+  const auto it = m.find(file);
+  if (it == m.end()) return "not in any manifest";
+  for (const auto& x : it->second)
+    if (x.bytes != it->second.front().bytes || x.hash != it->second.front().hash)
+      return "listed with conflicting sizes or hashes in the manifests";
+  if (!matches(m, file, *e))
+    return "differs from the manifest (" + std::to_string(e->bytes) + " bytes, expected " +
+           std::to_string(it->second.back().bytes) + "; corrupt or changed)";
+  return "";
+}
+
+void add_missing(std::vector<DatasetProblem>& problems, std::uint64_t first, std::uint64_t end) {
+  if (first >= end) return;
+  if (end - first == 1) problems.push_back({scan_file_name(first), "missing"});
+  else
+    problems.push_back({scan_file_name(first) + " .. " + scan_file_name(end - 1),
+                        "missing (" + std::to_string(end - first) + " scans)", end - first});
+}
+
+}  // namespace
+
+// The work is in proportion to the directory's entries, not to the count that dataset.json states:
+// the scans present are checked one by one, the missing ones reported as ranges.
+std::vector<DatasetProblem> verify_dataset(const std::filesystem::path& dir) {
+  const std::uint64_t count = dataset_count(dir);
   const Manifest m = read_manifests(dir);
+  std::vector<std::uint64_t> present;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec))
+    if (const auto i = scan_index(entry.path().filename().string()); i && *i < count) present.push_back(*i);
+  std::sort(present.begin(), present.end());
   std::vector<DatasetProblem> problems;
-  for (std::uint64_t i = 0; i < count; ++i) {
+  std::uint64_t next = 0;
+  for (const std::uint64_t i : present) {
+    add_missing(problems, next, i);
+    next = i + 1;
     const std::string file = scan_file_name(i);
-    std::error_code ec;
-    if (!std::filesystem::exists(std::filesystem::symlink_status(dir / file, ec))) {
-      problems.push_back({file, "missing"});
-      continue;
-    }
-    const auto e = entry_of(dir / file);
-    if (!e) problems.push_back({file, "not a readable regular file"});
-    else if (!m.count(file)) problems.push_back({file, "not in any manifest"});
-    else if (!matches(m, file, *e))
-      problems.push_back({file, "differs from the manifest (" + std::to_string(e->bytes) + " bytes, expected " +
-                                    std::to_string(m.at(file).back().bytes) + "; corrupt or changed)"});
+    if (std::string what = scan_problem(dir, file, m); !what.empty()) problems.push_back({file, std::move(what)});
   }
+  add_missing(problems, next, count);
+  // A lowered count: a shorter re-run rewrites the manifests without the scans beyond it.
+  for (const auto& [file, entries] : m)
+    if (const auto i = scan_index(file); i && *i >= count)
+      problems.push_back({file, "listed in the manifests beyond the dataset's count " + std::to_string(count) +
+                                    " (dataset.json changed?)"});
   return problems;
 }
 

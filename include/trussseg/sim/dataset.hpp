@@ -36,6 +36,9 @@
 
 namespace trussseg {
 
+/// The most scans a dataset may hold (simulate's --count, dataset.json's count).
+inline constexpr std::size_t kMaxDatasetScans = 100000000;
+
 struct DatasetOptions {
   SceneSpec scene;
   SensorModel sensor;
@@ -110,13 +113,16 @@ std::string manifest_file_name(std::uint32_t shard_index, std::uint32_t shard_co
 std::uint64_t content_hash(const std::vector<std::uint8_t>& bytes);
 
 struct DatasetProblem {
-  std::string file;  ///< inside the dataset directory
+  std::string file;  ///< inside the dataset directory ("A .. B" for a range of missing scans)
   std::string what;  ///< "missing", "not in any manifest", "differs from the manifest (...)"
+  std::uint64_t scans = 1;  ///< how many scans it concerns (a range of missing ones: more)
 };
 
 /// Checks the dataset in `dir` against its dataset.json (the scan count) and its manifests: every
-/// scan present, listed and with the listed size and hash. An empty result means it is complete
-/// and intact. Throws InputError if `dir` holds no readable dataset.json.
+/// scan present, listed once (or with identical entries) and with the listed size and hash, and no
+/// manifest entry beyond the count. An empty result means it is complete and intact. Throws
+/// InputError if `dir` holds no readable dataset.json or its count is not in [1, kMaxDatasetScans].
+/// Takes time in proportion to the directory's entries, whatever the count says.
 std::vector<DatasetProblem> verify_dataset(const std::filesystem::path& dir);
 
 }  // namespace trussseg
