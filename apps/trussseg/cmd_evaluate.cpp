@@ -162,7 +162,7 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("--csv", options->csv, "write one CSV row per cloud ({threshold} as for --json)");
   cmd->add_option("--label-field", options->label_field, "ground-truth field (structure = value > 0)")
       ->capture_default_str();
-  cmd->add_option("--limit", options->limit, "evaluate only the first N clouds of each directory (0 = all)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--limit", options->limit, "evaluate only the first N clouds of each directory (0 = all)");
   cmd->add_flag("--per-cloud", options->per_cloud, "print a row per cloud");
   cmd->callback([options] { run(*options); });
 }

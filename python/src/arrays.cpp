@@ -1,5 +1,8 @@
 #include "arrays.hpp"
 
+#include <cmath>
+
+#include "trussseg/core/coordinates.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/io/cloud_checks.hpp"
 
@@ -18,6 +21,15 @@ PointsInput points_input(const py::handle& obj, const std::string& name) {
     std::string shape;
     for (py::ssize_t k = 0; k < a.ndim(); ++k) shape += (k ? ", " : "") + std::to_string(a.shape(k));
     throw InputError(name + ": shape (" + shape + ") is not (N, 3) or (H, W, 3)");
+  }
+  // float64 beyond float32's range would become +-Inf, a no-return, without a word: the range check
+  // of the float32 points comes too late for it.
+  if (dt.itemsize() == 8) {
+    const auto d = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+    if (!d) throw py::error_already_set();
+    for (py::ssize_t i = 0; i < d.size(); ++i)
+      if (const double v = d.data()[i]; std::isfinite(v) && std::abs(v) > kMaxCoordinate)
+        throw_out_of_range(std::size_t(i / 3), int(i % 3), v, name);
   }
   PointsInput in;
   in.leading_shape.assign(a.shape(), a.shape() + a.ndim() - 1);
@@ -38,6 +50,18 @@ PointsInput points_input(const py::handle& obj, const std::string& name) {
   return in;
 }
 
+py::str field_name_str(const std::string& name) {
+  PyObject* s = PyUnicode_DecodeUTF8(name.data(), py::ssize_t(name.size()), "surrogateescape");
+  if (!s) throw py::error_already_set();
+  return py::reinterpret_steal<py::str>(s);
+}
+
+std::string field_name_bytes(const py::handle& name) {
+  PyObject* b = PyUnicode_AsEncodedString(name.ptr(), "utf-8", "surrogateescape");
+  if (!b) throw py::error_already_set();
+  return std::string(py::reinterpret_steal<py::bytes>(b));
+}
+
 py::dict cloud_to_dict(PointCloud&& cloud) {
   py::dict fields;
   for (Field& f : cloud.fields) {
@@ -50,7 +74,7 @@ py::dict cloud_to_dict(PointCloud&& cloud) {
     const py::dtype dt = visit_scalar(f.spec, [](auto v) { return py::dtype::of<decltype(v)>(); });
     auto* owned = new std::vector<std::uint8_t>(std::move(f.bytes));
     py::capsule base(owned, [](void* p) { delete static_cast<std::vector<std::uint8_t>*>(p); });
-    fields[py::str(f.spec.name)] = py::array(dt, shape, owned->data(), base);
+    fields[field_name_str(f.spec.name)] = py::array(dt, shape, owned->data(), base);
   }
   py::dict out;
   out["fields"] = fields;

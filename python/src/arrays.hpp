@@ -51,6 +51,11 @@ struct PointsInput {
 /// array of shape (N, 3) or (H, W, 3) with at least one finite point.
 PointsInput points_input(const py::handle& obj, const std::string& name);
 
+/// A field name between PCD bytes and Python str: UTF-8, with the bytes that are not UTF-8 as lone
+/// surrogates (Python's "surrogateescape", as os.fsdecode does), so every name read writes back.
+py::str field_name_str(const std::string& name);
+std::string field_name_bytes(const py::handle& name);
+
 /// The Python form of a cloud: {"fields": {name: array}, "width", "height", "viewpoint"}. Each field's
 /// bytes move into its array (no copy); organized clouds give (H, W) arrays, others (N,); a field
 /// with COUNT > 1 gets a trailing axis of that length.

@@ -67,7 +67,9 @@ void write(const std::string& path, const py::dict& fields, std::optional<std::u
   }
   const std::size_t n = cloud.size();
   for (const auto& [key, value] : fields) {
-    const std::string name = py::str(key);
+    if (!py::isinstance<py::str>(key))
+      throw InputError(path + ": field names must be str, got " + std::string(py::str(py::type::handle_of(key).attr("__name__"))));
+    const std::string name = field_name_bytes(key);
     py::array a = np.attr("asarray")(value);
     FieldSpec spec = spec_of(name, a.dtype());
     // Native byte order, C order: the bytes the writer takes.

@@ -55,10 +55,18 @@ def write_pcd(path, fields, width=None, height=None, viewpoint=None, encoding="b
     _trussseg._write_pcd(_os.fspath(path), dict(fields), width, height, viewpoint, encoding)
 
 
+def _numeric(what, a):
+    # A mask or labels of strings or objects compare unequal to 0 as one scalar: refuse them.
+    a = _np.asarray(a)
+    if a.dtype.kind not in "biuf":
+        raise ValueError(f"metrics: {what} has dtype {a.dtype}, expected numbers or booleans")
+    return a
+
+
 def _structure_truth(label, points):
     # The rule of `trussseg evaluate` (structure_truth): label > 0 is structure, a point without a
     # finite x, y and z is ignored (-1).
-    label = _np.asarray(label)
+    label = _numeric("label", label)
     truth = (label > 0).astype(_np.int8).reshape(-1)
     if points is not None:
         points = _np.asarray(points)
@@ -85,7 +93,7 @@ def metrics(pred, label, points=None):
         raise ValueError("metrics: pred, label and points need one entry per cloud")
     truth, masks = [], []
     for p, l, x in zip(preds, labels, pts):
-        p = _np.asarray(p)
+        p = _numeric("pred", p)
         if p.shape != _np.shape(l):
             raise ValueError(f"metrics: pred of shape {p.shape} and label of shape {_np.shape(l)} differ")
         truth.append(_structure_truth(l, x))

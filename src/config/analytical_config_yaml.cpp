@@ -38,18 +38,21 @@ AnalyticalConfig parse_analytical_config(const std::string& yaml_text, const std
   detail::check_yaml_keys(root, source_name, "", [](const std::string& key) {
     return key == "mode" || find_analytical_config_field(key) != nullptr;
   });
-  std::string mode = "improved";  // the mode's name is parsed once, here (analytical_config_for_mode)
+  auto for_mode = [&](const std::string& name) {
+    try {
+      return analytical_config_for_mode(name);
+    } catch (const InputError& e) {
+      throw InputError(source_name + ": " + e.what());
+    }
+  };
+  std::string mode = "improved";
   if (auto m = root["mode"]) {
     if (!m.IsScalar()) throw InputError(source_name + ": key 'mode' must be a string");
     mode = m.as<std::string>();
+    if (!mode_override.empty()) for_mode(mode);  // a typo in the file is an error even where --mode replaces it
   }
   if (!mode_override.empty()) mode = mode_override;
-  AnalyticalConfig c;
-  try {
-    c = analytical_config_for_mode(mode);
-  } catch (const InputError& e) {
-    throw InputError(source_name + ": " + e.what());
-  }
+  AnalyticalConfig c = for_mode(mode);
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
     if (key == "mode") continue;

@@ -7,11 +7,13 @@
 #include <limits>
 #include <sstream>
 #include <type_traits>
+#include <unordered_set>
 #include <string>
 #include <vector>
 
 #include "scalar_text.hpp"
 #include "trussseg/core/error.hpp"
+#include "trussseg/core/printable.hpp"
 #include "trussseg/core/shortest_text.hpp"
 #include "trussseg/io/atomic_file.hpp"
 #include "trussseg/io/pcd.hpp"
@@ -23,20 +25,27 @@ namespace {
 // little-endian, the order of every platform this builds for.
 static_assert(std::endian::native == std::endian::little, "the PCD writer writes little-endian data");
 
+// What the reader requires (pcd_reader.cpp), so that every file written reads back.
 void check_cloud(const PointCloud& cloud, const std::string& name) {
   if (cloud.fields.empty()) throw InputError(name + ": cloud has no fields to write");
+  std::unordered_set<std::string> names;
   for (const auto& f : cloud.fields) {
     const auto& s = f.spec;
     const bool bad_char = std::any_of(s.name.begin(), s.name.end(), [](char ch) {
       return static_cast<unsigned char>(ch) <= 0x20 || ch == 0x7f;
     });
     if (s.name.empty() || bad_char)
-      throw InputError(name + ": field name '" + s.name + "' is empty or contains whitespace or control characters");
+      throw InputError(name + ": field name '" + printable(s.name) + "' is empty or contains whitespace or control characters");
     if (!is_scalar_type(s.kind, std::uint64_t(s.size)) || s.count < 1) throw InputError(name + ": field '" + s.name + "' has an invalid type, size or count");
+    if (s.name != "_" && !names.insert(s.name).second) throw InputError(name + ": field '" + s.name + "' appears twice");
+    if (s.count != 1 && (s.name == "x" || s.name == "y" || s.name == "z"))
+      throw InputError(name + ": field '" + s.name + "' has COUNT " + std::to_string(s.count) + " (x, y and z need one value per point)");
     if (f.bytes.size() != cloud.size() * std::size_t(s.bytes_per_point()))
       throw InputError(name + ": field '" + s.name + "' holds " + std::to_string(f.bytes.size()) + " bytes, not " +
                        std::to_string(cloud.size()) + " points of " + std::to_string(s.bytes_per_point()));
   }
+  for (const char* axis : {"x", "y", "z"})
+    if (!names.count(axis)) throw InputError(name + ": no '" + axis + "' field (x, y and z are required)");
 }
 
 std::string header(const PointCloud& cloud, PcdEncoding encoding) {
