@@ -224,15 +224,8 @@ fi
 # the --points it was started with) continues the same network on the same sample size, still
 # records its base, and leaves no run.json behind. A resumed run refuses options that would change
 # its network or its steps.
-"$T" train --model pointnet --data "$dir/data" --out "$dir/ftk" --epochs 500 --points 128 --val-split 0.34 \
-  --init "$dir/m" >/dev/null 2>&1 &
-pid=$!
-for _ in $(seq 1 600); do
-  [ -f "$dir/ftk/train_state.json" ] && break
-  sleep 0.05
-done
-kill -9 "$pid" 2>/dev/null
-wait "$pid" 2>/dev/null
+kill_when "$dir/ftk/train_state.json" "$T" train --model pointnet --data "$dir/data" --out "$dir/ftk" --epochs 500 \
+  --points 128 --val-split 0.34 --init "$dir/m"
 expect_fail resume-points "--points: not with --resume" train --model pointnet --data "$dir/data" --out "$dir/ftk" \
   --epochs 2 --points 64 --val-split 0.34 --resume
 expect_fail resume-batch "was started with batch 4, not 2" train --model pointnet --data "$dir/data" --out "$dir/ftk" \

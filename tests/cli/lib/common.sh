@@ -24,11 +24,12 @@ expect_ok() {
 }
 
 # expect_fail NAME NEEDLE ARGS...: trussseg ARGS must exit 2 with exactly one stderr line that
-# contains NEEDLE (the project's rule for every bad usage and bad input).
+# contains NEEDLE (the project's rule for every bad usage and bad input); within EXPECT_TIMEOUT
+# seconds if that is set.
 expect_fail() {
   local name="$1" needle="$2"
   shift 2
-  "$T" "$@" >"$dir/out" 2>"$dir/err"
+  ${EXPECT_TIMEOUT:+timeout "$EXPECT_TIMEOUT"} "$T" "$@" >"$dir/out" 2>"$dir/err"
   local rc=$?
   local lines
   lines=$(wc -l <"$dir/err")
@@ -65,4 +66,19 @@ tiny_dataset() {
   tiny_sensor "$dir/tiny.yaml"
   "$T" simulate --scene ortho-test --sensor "$dir/tiny.yaml" --seed "$1" --count 3 --out "$dir/data" >/dev/null 2>&1 ||
     { echo "FAIL simulate"; exit 1; }
+}
+
+# kill_when FILE COMMAND...: runs COMMAND in the background and kills it (-9) once FILE exists (at
+# most 60 s): a run interrupted after its first checkpoint.
+kill_when() {
+  local file="$1"
+  shift
+  "$@" >/dev/null 2>&1 &
+  local pid=$!
+  for _ in $(seq 1 1200); do
+    [ -f "$file" ] && break
+    sleep 0.05
+  done
+  kill -9 "$pid" 2>/dev/null
+  wait "$pid" 2>/dev/null
 }
