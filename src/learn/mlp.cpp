@@ -8,14 +8,6 @@
 
 namespace trussseg::learn {
 
-Norm parse_norm(const std::string& name, const std::string& source) {
-  if (name == "batch") return Norm::batch;
-  if (name == "scan") return Norm::scan;
-  throw InputError(source + ": normalization '" + name + "' is not batch or scan");
-}
-
-std::string to_string(Norm norm) { return norm == Norm::batch ? "batch" : "scan"; }
-
 ScanNormImpl::ScanNormImpl(int channels) {
   weight_ = register_parameter("weight", torch::ones({channels}));
   bias_ = register_parameter("bias", torch::zeros({channels}));

@@ -83,8 +83,8 @@ nlohmann::json normals_to_json(const NormalsConfig& n) {
 
 NormalsConfig normals_from_json(const nlohmann::json& j) {
   NormalsConfig n;
-  n.k = j.at("k").get<int>();
-  n.window = j.at("window").get<int>();
+  n.k = json_int(j.at("k"), "normals.k");
+  n.window = json_int(j.at("window"), "normals.window");
   n.max_distance = j.at("max_distance").get<float>();
   return n;
 }
@@ -244,16 +244,20 @@ LoadedModel load_model_dir(const fs::path& dir, const torch::Device& device, int
     if (m.meta.value("format", "") != "trussseg-model") throw InputError(json_path.string() + ": not a trussseg model");
     m.spec = model_spec_from_json(m.meta.at("architecture"), json_path.string());
     const auto& input = m.meta.at("input");
-    m.points = input.at("points").get<int>();
+    m.points = json_int(input.at("points"), "input.points");
     if (m.points < 1 || m.points > kMaxPoints) throw InputError(json_path.string() + ": input.points must be in [1, 1048576]");
     m.normals = normals_from_json(input.at("normals"));
     m.threshold_pr = m.meta.at("thresholds").at("pr").at("threshold").get<double>();
     m.threshold_roc = m.meta.at("thresholds").at("roc").at("threshold").get<double>();
     // Models from before test-time voting have no "inference" key: a single pass.
-    if (m.meta.contains("inference")) m.votes = m.meta["inference"].value("votes", 1);
+    if (m.meta.contains("inference")) m.votes = json_int(m.meta["inference"].value("votes", nlohmann::json(1)), "inference.votes");
     if (m.votes < 1 || m.votes > kMaxVotes) throw InputError(json_path.string() + ": inference.votes must be in [1, 1000]");
   } catch (const nlohmann::json::exception& e) {
     throw InputError(json_path.string() + ": malformed model description: " + e.what());
+  } catch (const InputError& e) {  // json_int's, which know the key but not the file
+    const std::string what = e.what();
+    if (what.rfind(json_path.string(), 0) == 0) throw;
+    throw InputError(json_path.string() + ": " + what);
   }
   if (points != 0) {  // resample_spec refuses a negative count; at the trained count it changes nothing
     m.spec = resample_spec(m.spec, m.points, points);

@@ -53,6 +53,13 @@ for m in wide wider; do
 done
 fast_fail model_heavy "heavy/model.json: the layers would hold more than 2^28 weights" \
   segment "$scan" -o "$dir/s.pcd" --method learned --model "$dir/heavy"
+# (nlohmann's get<int> wrapped 2^32 + 64 to a width of 64, and cast 1e300 with undefined behaviour)
+widen wrapped 'a["global_mlp"][-1] = 2**32 + 64'
+fast_fail model_wrapped "wrapped/model.json: global_mlp: expected an integer in [-2^31, 2^31), got 4294967360" \
+  segment "$scan" -o "$dir/s.pcd" --method learned --model "$dir/wrapped"
+widen float 'm["input"]["points"] = 1e300'
+fast_fail model_float "float/model.json: input.points: expected an integer" \
+  segment "$scan" -o "$dir/s.pcd" --method learned --model "$dir/float"
 fast_fail model_wide_evaluate "wide/model.json: layer widths" evaluate --data "$dir/data" --method learned --model "$dir/wide"
 fast_fail model_wide_init "wide/model.json: layer widths" train --model pointnet --features VNC --data "$dir/data" \
   --out "$dir/ft" --init "$dir/wide"

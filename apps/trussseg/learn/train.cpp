@@ -156,11 +156,15 @@ void run_train(const TrainRequest& a) {
       std::ifstream in(run_path);
       const nlohmann::json run = nlohmann::json::parse(in);
       opt.model = learn::model_spec_from_json(run.at("architecture"), run_path.string());
-      opt.points = run.at("points").get<int>();
+      opt.points = learn::json_int(run.at("points"), "points");
+      if (opt.points < 1 || opt.points > learn::kMaxPoints) throw InputError(run_path.string() + ": points must be in [1, 1048576]");
       normals = learn::normals_from_json(run.at("normals"));
       initialized_from = run.value("initialized_from", nlohmann::json());
     } catch (const nlohmann::json::exception& e) {
       throw InputError(run_path.string() + ": malformed: " + e.what());
+    } catch (const InputError& e) {  // json_int's, which know the key but not the file
+      const std::string what = e.what();
+      throw InputError(what.rfind(run_path.string(), 0) == 0 ? what : run_path.string() + ": " + what);
     }
     if (opt.model.kind() != a.model || !(opt.model.features == features))
       throw InputError("--resume: " + a.out + " holds a " + opt.model.kind() + " (" + learn::to_string(opt.model.features) +

@@ -10,12 +10,9 @@
 #include <utility>
 #include <vector>
 
-namespace trussseg::learn {
+#include "trussseg/learn/model_spec.hpp"  // Norm
 
-/// BatchNorm normalizes each channel over the rows of the whole batch, with running averages at
-/// inference; ScanNorm normalizes each channel over the rows of each scan, the same in training
-/// and at inference (no running statistics).
-enum class Norm { batch, scan };
+namespace trussseg::learn {
 
 /// Per-channel normalization over the rows of each scan of a batch, then a learned scale and shift.
 class ScanNormImpl : public torch::nn::Module {
@@ -45,10 +42,6 @@ TORCH_MODULE(ScanNorm);
 /// it into `query_out`. ReLU is left to the caller (one pass over all scans).
 void fold_scan_norm(const ScanNormImpl& norm, torch::Tensor encoder, const torch::Tensor& weight_t,
                     const torch::Tensor& bias, const torch::Tensor& query_in, torch::Tensor query_out);
-
-/// "batch" | "scan"; throws InputError naming `source` otherwise.
-Norm parse_norm(const std::string& name, const std::string& source);
-std::string to_string(Norm norm);
 
 class SharedMlp : public torch::nn::Module {
  public:
