@@ -54,3 +54,29 @@ foreach(target fuzz_analytical fuzz_config)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
   set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
 endforeach()
+
+# The model descriptions (model.json, run.json): the architecture parser, which needs no libtorch
+# (src/learn/model_spec.cpp), with the feature names and serialization orders it validates against.
+add_executable(fuzz_model fuzz_model.cpp
+  ${PROJECT_SOURCE_DIR}/src/learn/model_spec.cpp
+  ${PROJECT_SOURCE_DIR}/src/learn/features.cpp
+  ${PROJECT_SOURCE_DIR}/src/learn/ptv3/serialization.cpp)
+target_link_libraries(fuzz_model PRIVATE trussseg_seg_fuzzable trussseg_pcd_fuzzable)
+target_compile_options(fuzz_model PRIVATE ${TRUSSSEG_FUZZ_FLAGS})
+target_link_options(fuzz_model PRIVATE -fsanitize=fuzzer,address,undefined)
+set_target_properties(fuzz_model PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+
+# sensor_msgs/PointCloud2 conversion of the ROS node (ros/cloud_conversion.cpp), where ROS 1's
+# message headers are installed.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(TRUSSSEG_FUZZ_ROS QUIET IMPORTED_TARGET roscpp sensor_msgs)
+endif()
+if(TRUSSSEG_FUZZ_ROS_FOUND)
+  add_executable(fuzz_cloud2 fuzz_cloud2.cpp ${PROJECT_SOURCE_DIR}/ros/cloud_conversion.cpp)
+  target_include_directories(fuzz_cloud2 PRIVATE ${PROJECT_SOURCE_DIR}/ros)
+  target_link_libraries(fuzz_cloud2 PRIVATE trussseg_pcd_fuzzable PkgConfig::TRUSSSEG_FUZZ_ROS)
+  target_compile_options(fuzz_cloud2 PRIVATE ${TRUSSSEG_FUZZ_FLAGS})
+  target_link_options(fuzz_cloud2 PRIVATE -fsanitize=fuzzer,address,undefined)
+  set_target_properties(fuzz_cloud2 PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)
+endif()

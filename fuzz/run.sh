@@ -2,8 +2,9 @@
 # Builds a libFuzzer target with clang-14 into build-fuzz/ and fuzzes it for a bounded time
 # (default 600 s). Usage: bash fuzz/run.sh [SECONDS] [TARGET]
 #   TARGET: fuzz_pcd (default; the PCD parser), fuzz_analytical (structured clouds through the
-#   analytical segmenter), fuzz_config (YAML through the method, scene and sensor parsers).
-# The committed seeds (fuzz/corpus/ for fuzz_pcd, fuzz/corpus_analytical/, fuzz/corpus_config/) are
+#   analytical segmenter), fuzz_config (YAML through the method, scene and sensor parsers),
+#   fuzz_model (model.json / run.json architectures), fuzz_cloud2 (PointCloud2 conversion of the node).
+# The committed seeds (fuzz/corpus/ for fuzz_pcd, fuzz/corpus_TARGET/ for the others) are
 # read, new inputs go to build-fuzz/corpus-TARGET/, and any finding is saved as
 # build-fuzz/TARGET-crash-* (or -timeout-*, -oom-*); reproduce with build-fuzz/fuzz/TARGET FILE.
 set -euo pipefail
@@ -19,7 +20,10 @@ case "$target" in
   # 40 000 identical points minutes.
   fuzz_analytical) seeds=fuzz/corpus_analytical; extra=(-max_len=4096 -timeout=120 -report_slow_units=20) ;;
   fuzz_config) seeds=fuzz/corpus_config; extra=(-max_len=4096 -timeout=120 -report_slow_units=20) ;;
-  *) echo "fuzz/run.sh: unknown target '$target' (fuzz_pcd, fuzz_analytical, fuzz_config)" >&2; exit 2 ;;
+  fuzz_model) seeds=fuzz/corpus_model; extra=(-max_len=4096 -timeout=20 -dict=fuzz/model.dict) ;;
+  fuzz_cloud2) seeds=fuzz/corpus_cloud2; extra=(-max_len=8192 -timeout=20) ;;
+  *) echo "fuzz/run.sh: unknown target '$target' (fuzz_pcd, fuzz_analytical, fuzz_config, fuzz_model, fuzz_cloud2)" >&2
+     exit 2 ;;
 esac
 
 CC=clang-14 CXX=clang++-14 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
