@@ -78,6 +78,8 @@ void read_xyz(const Cloud2& msg, const PointField* (&f)[3], float* (&out)[3]) {
 /// Calls f(point_index, point_bytes) for every point in row-major order.
 template <typename F>
 void for_each_point(const Cloud2& msg, F&& f) {
+  // A cloud of no points may have no data (and rows of width 0): no row pointer into it at all.
+  if (std::size_t(msg.width) * msg.height == 0) return;
   std::size_t i = 0;
   for (std::uint32_t r = 0; r < msg.height; ++r) {
     const std::uint8_t* p = msg.data.data() + std::size_t(r) * msg.row_step;
