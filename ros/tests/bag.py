@@ -144,6 +144,19 @@ with tempfile.TemporaryDirectory() as scratch:
     run(bag_exe, scans, "-o", os.path.join(scratch, "stale.bag"))
     check(not os.path.exists(stale_dir) and not os.path.exists(stale_file), "a killed run's temporaries removed")
     check(os.path.exists(live_file), "a live writer's temporary kept")
+    # A real kill -9 while the scans are simulated: the next run removes their folder.
+    tiny = os.path.join(scratch, "tiny.yaml")
+    with open(tiny, "w") as f:
+        f.write("name: tiny\nchannels: 16\nvertical_fov_deg: 45\nhorizontal_steps: 64\n")
+    killed = subprocess.Popen([bag_exe, "--count", "100000", "--sensor", tiny, "--jobs", "1", "-o",
+                               os.path.join(scratch, "killed.bag")], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    left = os.path.join(scratch, f".killed.bag.tmp-{killed.pid}-scans")
+    harness.wait_for(lambda: os.path.isfile(os.path.join(left, "00000.pcd")), 30, "the killed run's first scan")
+    killed.kill()
+    killed.wait()
+    check(os.path.isdir(left), "kill -9 leaves the scans folder")
+    run(bag_exe, scans, "-o", os.path.join(scratch, "killed.bag"))
+    check(not os.path.exists(left), "the next run removes a killed run's scans folder")
     # Written through a symbolic link: the link stays, its target becomes the bag.
     target = os.path.join(scratch, "target.bag")
     open(target, "w").close()

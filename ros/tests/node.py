@@ -9,8 +9,8 @@
    height * row_step) are each logged in exactly one line and dropped (nothing is published for
    them), and the node then serves the next valid cloud.
 3. A bad parameter (~method learned without ~model, an unknown ~mode, a parameter of the wrong type
-   such as `_points:=abc`, a ~threshold of 7, ~votes beyond 1000) ends the node at start with exit
-   code 2 and one line naming it.
+   such as `_points:=abc`, a ~threshold of 7, ~votes beyond 1000, a model.json asking for a layer
+   width of 2e9) ends the node at start with exit code 2 and one line naming it.
 4. roslaunch resolves ros/launch/trussseg.launch to the built node (build/ros is a package path) and
    loads ros/config/sample.yaml; the node runs with the sample config's parameters.
 With method options after the directories (e.g. --method learned --model DIR), the node runs with
@@ -18,7 +18,9 @@ the same settings as parameters (~method, ~model) and is compared with `trussseg
 (part 1 only: reading and dropping clouds does not depend on the method).
 Usage: python3 node.py <build-dir> <source-dir> [--OPTION VALUE ...]
 """
+import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -71,6 +73,13 @@ with tempfile.TemporaryDirectory() as scratch:
         # threshold may be one is read as that number (7: out of range), never a silent default.
         model_dir = os.path.join(sys.argv[2], "models", "pointnet-vnc")
         learned = ["_method:=learned", f"_model:={model_dir}"]
+        wide = os.path.join(scratch, "wide")  # a layer no memory holds: one FATAL line, not a trace
+        shutil.copytree(model_dir, wide)
+        with open(os.path.join(wide, "model.json")) as f:
+            meta = json.load(f)
+        meta["architecture"]["global_mlp"][-1] = 2000000000
+        with open(os.path.join(wide, "model.json"), "w") as f:
+            json.dump(meta, f)
         for k, (params, needle) in enumerate(((["_method:=learned"], "~model: required with ~method learned"),
                                               (["_mode:=nope"], "unknown analytical mode 'nope'"),
                                               (["_points:=abc"], "~points: must be an integer, got a string"),
@@ -78,7 +87,9 @@ with tempfile.TemporaryDirectory() as scratch:
                                               (["_threshold:=true"], "~threshold: must be a string or a number, got a boolean"),
                                               ([*learned, "_threshold:=7"], "~threshold: '7' is not pr, roc or a number"),
                                               ([*learned, "_threshold:=0.5", "_votes:=2000"],
-                                               "~votes: must be in [1, 1000]"))):
+                                               "~votes: must be in [1, 1000]"),
+                                              (["_method:=learned", f"_model:={wide}"],
+                                               "wide/model.json: layer widths and depths must be in [1, 16384]"))):
             # (a name of its own each: private parameters stay on the parameter server)
             out = subprocess.run([node_exe, f"__name:=bad_node_{k}", *params], env=core.env, capture_output=True, text=True,
                                  timeout=60)
