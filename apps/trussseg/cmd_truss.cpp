@@ -74,7 +74,7 @@ void run(const TrussOptions& o) {
   if (o.bar_width > 0.5f * o.bar_length)
     throw InputError("--bar-width: must be at most half the bar length (" + std::to_string(o.bar_length) + " m)");
   p.section.width = o.bar_width;
-  if (p.section.profile == BarProfile::Angle && !(o.thickness > 0 && o.thickness < 0.5f * o.bar_width))
+  if (profile_has_thickness(p.section.profile) && !(o.thickness > 0 && o.thickness < 0.5f * o.bar_width))
     throw InputError("--thickness: must be > 0 and less than half the bar width");
   p.section.thickness = o.thickness;
   if (o.tube_sides < 3 || o.tube_sides > 64) throw InputError("--tube-sides: must be between 3 and 64");
@@ -113,16 +113,16 @@ void run(const TrussOptions& o) {
 void add_truss_command(CLI::App& app) {
   auto o = std::make_shared<TrussOptions>();
   auto* cmd = app.add_subcommand("truss", "Generate a lattice structure; export a Gazebo model (SDF) and/or a mesh");
-  cmd->add_option("--layout", o->layout, "orthogonal | crossed | tower")->capture_default_str();
+  cmd->add_option("--layout", o->layout, "orthogonal | crossed | tower | warren | pratt | k | space")->capture_default_str();
   cmd->add_option("--size", o->size,
                   "X,Y,Z overall size in metres, node centre to node centre (tower: base X, Y and height Z); "
                   "rounded to whole bars per axis");
   cmd->add_option("--cells", o->cells, "NX,NY,NZ cells per axis (instead of --size; tower: NZ levels)");
   cmd->add_option("--bar-length", o->bar_length, "node spacing (m)")->capture_default_str();
-  cmd->add_option("--bar-width", o->bar_width, "section side / tube diameter / angle leg width (m)")
+  cmd->add_option("--bar-width", o->bar_width, "section side / tube diameter / angle leg, flange width (m)")
       ->capture_default_str();
-  cmd->add_option("--profile", o->profile, "box | tube | angle")->capture_default_str();
-  cmd->add_option("--thickness", o->thickness, "angle profile: leg thickness (m)")->capture_default_str();
+  cmd->add_option("--profile", o->profile, "box | tube | angle | ibeam | channel")->capture_default_str();
+  cmd->add_option("--thickness", o->thickness, "angle, ibeam and channel profiles: plate thickness (m)")->capture_default_str();
   cmd->add_option("--tube-sides", o->tube_sides, "tube profile: polygon sides")->capture_default_str();
   cmd->add_option("--taper", o->taper, "tower: top width / base width")->capture_default_str();
   cmd->add_option("--labels", o->labels, "face (one label per planar face) | bar (one per bar)")->capture_default_str();

@@ -16,6 +16,15 @@ SPLIT_NAMES="validation test"
 # (configs/scenes/unseen/NAME.yaml: ortho-test with one key changed).
 SPLIT_PAPER_SCENES="ortho-test crossed-test"
 SPLIT_UNSEEN_SCENES="tower thin-bars tube angle"
+# The structure family (include/trussseg/sim/truss_family.hpp; docs/guide/evaluation.md, "The
+# structure family"): scene presets family-N, ortho-test's world around the family's member of
+# structure seed N. Nine consecutive seeds hold each of the nine kinds once. The validation split's
+# members and the test split's are different structures (seeds 5000-5008 and 6000-6008), each
+# scanned only in its own split's worlds.
+SPLIT_FAMILY_VALIDATION="$(printf 'family-%s ' $(seq 5000 5008))"
+SPLIT_FAMILY_TEST="$(printf 'family-%s ' $(seq 6000 6008))"
+SPLIT_FAMILY_VALIDATION="${SPLIT_FAMILY_VALIDATION% }"
+SPLIT_FAMILY_TEST="${SPLIT_FAMILY_TEST% }"
 # Seeds looked at while choosing things before this protocol: development use only, never a split.
 SPLIT_RETIRED_SEEDS="7 77 123 2025"
 
@@ -43,6 +52,25 @@ split_seeds() {
   esac
 }
 
+# split_family SPLIT: the structure family's members of SPLIT, one per line.
+split_family() {
+  split_check "$1" || return
+  case "$1" in
+    validation) printf '%s\n' $SPLIT_FAMILY_VALIDATION ;;
+    test) printf '%s\n' $SPLIT_FAMILY_TEST ;;
+  esac
+}
+
+# split_family_check SPLIT SCENE: fails (exit status 2, one line) when SCENE is a family member of
+# the other split: a member is scanned in its own split's worlds only.
+split_family_check() {
+  local other
+  case "$1" in validation) other="$SPLIT_FAMILY_TEST" ;; test) other="$SPLIT_FAMILY_VALIDATION" ;; esac
+  case " $other " in
+    *" $2 "*) split_error "'$2' is a family member of the other split, not of '$1'" ;;
+  esac
+}
+
 # split_describe SPLIT: "test split (seeds 1000-1009, 10 worlds)", for the tables' headings.
 split_describe() {
   split_check "$1" || return
@@ -52,11 +80,12 @@ split_describe() {
 }
 
 # split_scans_per_world SCENE: 100 for the paper's structures (10 x 100 = 1000 scans, as the paper's
-# section 6.1.3), 20 for the unseen ones.
+# section 6.1.3), 20 for the unseen ones, 10 for the family's members (100 per member).
 split_scans_per_world() {
   case " $SPLIT_PAPER_SCENES " in *" $1 "*) echo 100; return ;; esac
   case " $SPLIT_UNSEEN_SCENES " in *" $1 "*) echo 20; return ;; esac
-  split_error "'$1' is not a scene of the splits (one of: $SPLIT_PAPER_SCENES $SPLIT_UNSEEN_SCENES)"
+  case " $SPLIT_FAMILY_VALIDATION $SPLIT_FAMILY_TEST " in *" $1 "*) echo 10; return ;; esac
+  split_error "'$1' is not a scene of the splits (one of: $SPLIT_PAPER_SCENES $SPLIT_UNSEEN_SCENES, or a member of split_family)"
 }
 
 # split_scene_arg SCENE: what `simulate --scene` takes for it.
@@ -79,6 +108,7 @@ split_sensor_tag() {
 split_dirs() {
   local root="$1" split="$2" scene="$3" seed
   split_scans_per_world "$scene" >/dev/null || return
+  split_family_check "$split" "$scene" || return
   for seed in $(split_seeds "$split"); do
     echo "$root/$split/$(split_sensor_tag)/$scene/s$seed"
   done
@@ -92,6 +122,8 @@ split_simulate() {
   local T="$1" root="$2" split="$3" scene="$4"
   local count scene_arg seed dir probe
   count="$(split_scans_per_world "$scene")" || return
+  split_family_check "$split" "$scene" || return
+  [ -z "${COUNT:-}" ] || count="$COUNT"  # a quick look: fewer scans per world (its own ROOT)
   scene_arg="$(split_scene_arg "$scene")" || return
   local sensor_args=()
   [ -z "${SENSOR:-}" ] || sensor_args=(--sensor "$SENSOR")

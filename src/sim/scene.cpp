@@ -30,6 +30,7 @@ Scene build_scene(const SceneSpec& spec, std::uint64_t seed) {
   Eigen::Vector2f centre(0, 0);
 
   std::optional<Truss> truss;
+  std::size_t truss_begin = 0, truss_end = 0;  // the structure's triangles (plates included: label 0)
   if (spec.structure) {
     truss = generate_truss(*spec.structure);
     keep_clear.footprint = Eigen::AlignedBox2f(truss->bounds.min().head<2>(), truss->bounds.max().head<2>());
@@ -44,8 +45,11 @@ Scene build_scene(const SceneSpec& spec, std::uint64_t seed) {
 
   if (truss) {
     // The ground under the footprint is flat at z = 0 and the truss's lowest surface is at z = 0.
+    truss_begin = scene.mesh.triangle_count();
     scene.mesh.append(truss->mesh);
+    truss_end = scene.mesh.triangle_count();
     for (const Bar& b : truss->bars) scene.bars.push_back(segment_of(b));
+    scene.bars.insert(scene.bars.end(), truss->parts.begin(), truss->parts.end());
     scene.label_count = truss->label_count;
   } else {
     const RandomBarsParams& p = *spec.random_bars;
@@ -62,11 +66,11 @@ Scene build_scene(const SceneSpec& spec, std::uint64_t seed) {
   keep_clear.clearance = std::max(0.5f, spec.sensor_clearance);
   const std::size_t before_trees = scene.mesh.triangle_count();
   add_trees(scene.mesh, spec.trees, scene.terrain, centre, keep_clear, tree_rng);
-  // Materials for the sensor's reflectivity: the bars are steel, the trees added last vegetation,
-  // the rest (the terrain) terrain.
+  // Materials for the sensor's reflectivity: the bars (and the structure's plates) are steel, the
+  // trees added last vegetation, the rest (the terrain) terrain.
   scene.mesh.materials.resize(scene.mesh.triangle_count());
   for (std::size_t i = 0; i < scene.mesh.materials.size(); ++i)
-    scene.mesh.materials[i] = scene.mesh.labels[i] > 0 ? Material::Steel
+    scene.mesh.materials[i] = scene.mesh.labels[i] > 0 || (i >= truss_begin && i < truss_end) ? Material::Steel
                               : i >= before_trees      ? Material::Vegetation
                                                        : Material::Terrain;
 

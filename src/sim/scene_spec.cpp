@@ -12,6 +12,7 @@
 #include "trussseg/core/error.hpp"
 #include "trussseg/sim/scene.hpp"
 #include "trussseg/sim/scene_presets.hpp"
+#include "trussseg/sim/truss_family.hpp"
 #include "../config/yaml_keys.hpp"
 #include "trussseg/io/read_file.hpp"
 
@@ -132,13 +133,21 @@ void read_label_mode(Map& m, LabelMode& labels) {
 }
 
 TrussParams read_structure(Map& m) {
+  if (m.has("family")) {
+    // A member of the structure family (truss_family.hpp): the seed alone says everything.
+    int seed = 0;
+    m.read("family", seed);
+    if (seed < 0) m.bad("family", "must be a seed >= 0");
+    m.finish();
+    return draw_family_truss(std::uint64_t(seed));
+  }
   TrussParams p;
   std::string s = "orthogonal";
   m.read("layout", s);
   try {
     p.layout = parse_truss_layout(s, "x");
   } catch (const InputError&) {
-    m.bad("layout", "must be orthogonal, crossed or tower (got '" + s + "')");
+    m.bad("layout", "must be orthogonal, crossed, tower, warren, pratt, k or space (got '" + s + "')");
   }
   m.read("bar_length", p.bar_length);
   if (!std::isfinite(p.bar_length) || p.bar_length <= 0) m.bad("bar_length", "must be > 0");
@@ -167,11 +176,31 @@ TrussParams read_structure(Map& m) {
   try {
     p.section.profile = parse_bar_profile(s, "x");
   } catch (const InputError&) {
-    m.bad("profile", "must be box, tube or angle (got '" + s + "')");
+    m.bad("profile", "must be box, tube, angle, ibeam or channel (got '" + s + "')");
   }
   m.read("thickness", p.section.thickness);
   m.read("tube_sides", p.section.tube_sides);
   m.read("taper", p.tower_taper);
+  s = to_string(p.braces);
+  m.read("braces", s);
+  try {
+    p.braces = parse_brace_style(s, "x");
+  } catch (const InputError&) {
+    m.bad("braces", "must be single or x (got '" + s + "')");
+  }
+  s = to_string(p.nodes);
+  m.read("nodes", s);
+  try {
+    p.nodes = parse_node_type(s, "x");
+  } catch (const InputError&) {
+    m.bad("nodes", "must be plain, ball or gusset (got '" + s + "')");
+  }
+  m.read("ball_diameter", p.ball_diameter);
+  m.read("gusset_size", p.gusset_size);
+  m.read("gusset_thickness", p.gusset_thickness);
+  m.read("walkway_level", p.walkway_level);
+  m.read("roof", p.roof);
+  m.read("plate_thickness", p.plate_thickness);
   read_label_mode(m, p.labels);
   m.finish();
   validate_truss_params(p, m.source() + ": structure");
@@ -276,13 +305,22 @@ SceneSpec parse_scene_spec(const std::string& yaml_text, const std::string& sour
 }
 
 SceneSpec load_scene_spec(const std::string& preset_or_path) {
+  // family-N: ortho-test's world (placement, terrain, trees) around the family member of seed N.
+  if (preset_or_path.rfind("family-", 0) == 0 && preset_or_path.size() > 7 && preset_or_path.size() <= 17 &&
+      preset_or_path.find_first_not_of("0123456789", 7) == std::string::npos) {
+    SceneSpec spec = load_scene_spec("ortho-test");
+    spec.name = preset_or_path;
+    spec.structure = draw_family_truss(std::stoull(preset_or_path.substr(7)));
+    return spec;
+  }
   for (const auto& p : builtin_scene_presets())
     if (p.name == preset_or_path) return parse_scene_spec(std::string(p.yaml), std::string(p.name));
   std::error_code ec;
   if (!std::filesystem::exists(std::filesystem::symlink_status(preset_or_path, ec))) {
     std::string names;
     for (const auto& n : scene_preset_names()) names += (names.empty() ? "" : ", ") + n;
-    throw InputError(preset_or_path + ": no such scene file or preset (presets: " + names + ")");
+    throw InputError(preset_or_path + ": no such scene file or preset (presets: " + names +
+                     ", and family-N for the structure family's member of seed N)");
   }
   return parse_scene_spec(read_text_file(preset_or_path, "scene file"), preset_or_path);
 }
@@ -310,12 +348,25 @@ std::string scene_spec_json(const SceneSpec& spec) {
     s["bar_length"] = p.bar_length;
     s["bar_width"] = p.section.width;
     s["profile"] = to_string(p.section.profile);
-    if (p.section.profile == BarProfile::Angle) s["thickness"] = p.section.thickness;
+    if (profile_has_thickness(p.section.profile)) s["thickness"] = p.section.thickness;
     if (p.section.profile == BarProfile::Tube) s["tube_sides"] = p.section.tube_sides;
     if (p.layout == TrussLayout::Tower) {
       s["tower_base"] = vec(p.tower_base);
       s["taper"] = p.tower_taper;
     }
+    // The family's keys only where they differ from the defaults, so that the paper's structures
+    // record the JSON they always did.
+    const TrussParams d;
+    if (p.braces != d.braces) s["braces"] = to_string(p.braces);
+    if (p.nodes != d.nodes) s["nodes"] = to_string(p.nodes);
+    if (p.nodes == NodeType::Ball) s["ball_diameter"] = p.ball_diameter;
+    if (p.nodes == NodeType::Gusset) {
+      s["gusset_size"] = p.gusset_size;
+      s["gusset_thickness"] = p.gusset_thickness;
+    }
+    if (p.walkway_level != d.walkway_level) s["walkway_level"] = p.walkway_level;
+    if (p.roof) s["roof"] = true;
+    if (p.walkway_level >= 0 || p.roof) s["plate_thickness"] = p.plate_thickness;
     s["labels"] = to_string(p.labels);
     j["structure"] = s;
   }

@@ -70,6 +70,16 @@ std::vector<Part> parts_of(const Bar& b, std::size_t index) {
       return {{name + "_leg0", c + (-h + 0.5 * t) * v, along, false, {len, w, t}},
               {name + "_leg1", c + (-h + 0.5 * t) * u + 0.5 * t * v, along, false, {len, t, w - t}}};
     }
+    case BarProfile::IBeam:
+    case BarProfile::Channel: {
+      // The outlines of bar.cpp: flanges across the whole width along `u` at v = +-(w/2 - t/2); the
+      // I-beam's web on the axis, the channel's at u in [-w/2, -w/2 + t].
+      const double h = 0.5 * w;
+      const double web_u = b.section.profile == BarProfile::IBeam ? 0.0 : -h + 0.5 * t;
+      return {{name + "_flange0", c + (-h + 0.5 * t) * v, along, false, {len, w, t}},
+              {name + "_flange1", c + (h - 0.5 * t) * v, along, false, {len, w, t}},
+              {name + "_web", c + web_u * u, along, false, {len, t, w - 2 * t}}};
+    }
   }
   return {};
 }

@@ -7,47 +7,11 @@
 
 #include "trussseg/core/error.hpp"
 #include "trussseg/sim/truss.hpp"
+#include "truss_geometry.hpp"
 
 using namespace trussseg;
 
-namespace {
-
-TrussParams grid(TrussLayout layout, int nx, int ny, int nz) {
-  TrussParams p;
-  p.layout = layout;
-  p.cells = {nx, ny, nz};
-  return p;
-}
-
-// Triangles of one label as a separate mesh (sharing the vertex array).
-std::vector<Eigen::Vector3i> triangles_with_label(const TriangleMesh& m, std::uint32_t label) {
-  std::vector<Eigen::Vector3i> out;
-  for (std::size_t t = 0; t < m.triangles.size(); ++t)
-    if (m.labels[t] == label) out.push_back(m.triangles[t]);
-  return out;
-}
-
-// Closed, consistently oriented: every directed edge is matched by its reverse exactly once.
-bool closed_and_consistent(const std::vector<Eigen::Vector3i>& tris) {
-  std::map<std::pair<int, int>, int> edges;
-  for (const auto& t : tris)
-    for (int k = 0; k < 3; ++k) ++edges[{t[k], t[(k + 1) % 3]}];
-  for (const auto& [e, n] : edges) {
-    if (n != 1) return false;
-    auto r = edges.find({e.second, e.first});
-    if (r == edges.end() || r->second != 1) return false;
-  }
-  return true;
-}
-
-double signed_volume(const TriangleMesh& m, const std::vector<Eigen::Vector3i>& tris) {
-  double v = 0;
-  for (const auto& t : tris)
-    v += m.vertices[t[0]].cast<double>().dot(m.vertices[t[1]].cast<double>().cross(m.vertices[t[2]].cast<double>()));
-  return v / 6.0;
-}
-
-}  // namespace
+using namespace trussseg::test;
 
 TEST(Truss, OrthogonalBarCountsForTwoCubedGrid) {
   const Truss t = generate_truss(grid(TrussLayout::Orthogonal, 2, 2, 2));
@@ -166,11 +130,16 @@ TEST(Truss, BoxBarsAreClosedOutwardAndDoNotOverlap) {
 }
 
 TEST(Truss, FaceLabelsArePlanarAndDistinct) {
-  for (BarProfile profile : {BarProfile::Box, BarProfile::Tube, BarProfile::Angle}) {
+  for (BarProfile profile :
+       {BarProfile::Box, BarProfile::Tube, BarProfile::Angle, BarProfile::IBeam, BarProfile::Channel}) {
     TrussParams p = grid(TrussLayout::Crossed, 2, 1, 1);
     p.section.profile = profile;
     const Truss t = generate_truss(p);
-    const std::uint32_t per_bar = profile == BarProfile::Box ? 6 : profile == BarProfile::Tube ? 14 : 8;
+    const std::uint32_t per_bar = profile == BarProfile::Box      ? 6
+                                  : profile == BarProfile::Tube   ? 14
+                                  : profile == BarProfile::Angle  ? 8
+                                  : profile == BarProfile::IBeam  ? 14
+                                                                  : 10;
     EXPECT_EQ(faces_per_bar(p.section), per_bar);
     EXPECT_EQ(t.label_count, per_bar * t.bars.size()) << to_string(profile);
     std::set<std::uint32_t> used(t.mesh.labels.begin(), t.mesh.labels.end());
@@ -191,15 +160,17 @@ TEST(Truss, FaceLabelsArePlanarAndDistinct) {
   }
 }
 
-TEST(Truss, TubeAndAngleBarsAreClosedWithTheRightVolume) {
-  for (BarProfile profile : {BarProfile::Tube, BarProfile::Angle}) {
+TEST(Truss, TubeAngleIBeamAndChannelBarsAreClosedWithTheRightVolume) {
+  for (BarProfile profile : {BarProfile::Tube, BarProfile::Angle, BarProfile::IBeam, BarProfile::Channel}) {
     TrussParams p = grid(TrussLayout::Orthogonal, 1, 1, 1);
     p.section.profile = profile;
     p.labels = LabelMode::Bar;
     const Truss t = generate_truss(p);
     const float w = p.section.width, th = p.section.thickness;
-    const double area = profile == BarProfile::Angle ? 2 * w * th - th * th
-                                                     : 0.5 * 12 * (w / 2) * (w / 2) * std::sin(2 * M_PI / 12);
+    // I-beam and channel alike: two flanges of w x t and a web of t x (w - 2 t).
+    const double area = profile == BarProfile::Angle  ? 2 * w * th - th * th
+                        : profile == BarProfile::Tube ? 0.5 * 12 * (w / 2) * (w / 2) * std::sin(2 * M_PI / 12)
+                                                      : 2 * w * th + th * (w - 2 * th);
     for (std::uint32_t l = 1; l <= t.label_count; ++l) {
       const auto tris = triangles_with_label(t.mesh, l);
       EXPECT_TRUE(closed_and_consistent(tris));
@@ -258,6 +229,17 @@ TEST(Truss, NonsenseParametersAreInputErrors) {
     EXPECT_NE(std::string(e.what()).find("--layout"), std::string::npos);
   }
   EXPECT_THROW(parse_bar_profile("I-beam", "--profile"), InputError);
+  EXPECT_EQ(parse_bar_profile("ibeam", "--profile"), BarProfile::IBeam);
+  EXPECT_EQ(parse_bar_profile("channel", "--profile"), BarProfile::Channel);
+  EXPECT_THROW(parse_truss_layout("howe", "--layout"), InputError);
+  EXPECT_THROW(parse_node_type("bolt", "--nodes"), InputError);
+  EXPECT_THROW(parse_brace_style("v", "--braces"), InputError);
+  TrussParams g = grid(TrussLayout::Tower, 1, 1, 3);
+  g.nodes = NodeType::Gusset;
+  EXPECT_THROW(validate_truss_params(g, "t"), InputError);  // gussets need a grid or bridge
+  TrussParams w = grid(TrussLayout::Orthogonal, 1, 1, 3);
+  w.walkway_level = 4;
+  EXPECT_THROW(validate_truss_params(w, "t"), InputError);
   EXPECT_THROW(parse_label_mode("vertex", "--labels"), InputError);
 }
 

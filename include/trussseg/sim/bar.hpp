@@ -13,6 +13,8 @@ enum class BarProfile {
   Box,    ///< square section width x width (a closed box: 4 sides + 2 end caps)
   Tube,   ///< round section of diameter width, approximated by a regular polygon
   Angle,  ///< L-angle: two legs of width x thickness sharing one edge, inside the width x width square
+  IBeam,  ///< I/H section: two flanges of width x thickness joined by a web of thickness, in the width x width square
+  Channel,  ///< C (U) channel: a web of width x thickness and two flanges of width x thickness, in the square
 };
 
 /// How labels are handed out to the triangles of the structure.
@@ -21,7 +23,7 @@ enum class LabelMode {
   Bar,   ///< one id per bar
 };
 
-/// Parse "box" | "tube" | "angle"; throws InputError naming `what` (an option or a file key).
+/// Parse "box" | "tube" | "angle" | "ibeam" | "channel"; throws InputError naming `what` (an option or a file key).
 BarProfile parse_bar_profile(const std::string& name, const std::string& what);
 /// Parse "face" | "bar"; throws InputError naming `what`.
 LabelMode parse_label_mode(const std::string& name, const std::string& what);
@@ -33,7 +35,8 @@ struct BarSection {
   /// Side of the square section, or the tube's diameter, or the angle's leg width (m). 0.15 m is
   /// the paper's bar width for its synthetic structures.
   float width = 0.15f;
-  /// Angle profile only: leg thickness (m). 12 mm is a common rolled-steel angle.
+  /// Angle, I-beam and channel profiles: leg, flange and web thickness (m). 12 mm is a common
+  /// rolled-steel angle.
   float thickness = 0.012f;
   /// Tube profile only: sides of the polygon standing in for the circle. 12 keeps the deviation
   /// from a true circle at 1.7 % of the radius (1.3 mm for 0.15 m) at 14 faces per bar.
@@ -46,7 +49,11 @@ struct BarSegment {
   float half_width = 0.075f;
 };
 
-/// Faces (and so labels in LabelMode::Face) one bar of this section has.
+/// Whether the profile is open (angle, I-beam, channel): made of plates of `thickness`.
+bool profile_has_thickness(BarProfile p);
+
+/// Faces (and so labels in LabelMode::Face) one bar of this section has (box 6, tube sides + 2,
+/// angle 8, I-beam 14, channel 10).
 std::uint32_t faces_per_bar(const BarSection& section);
 
 /// A bar as built: its axis runs from `a` to `b`; `side` is a unit vector perpendicular to the

@@ -63,7 +63,9 @@ struct SceneSpec {
   TreeParams trees;
 };
 
-/// Built-in presets: "ortho-test", "crossed-test", "train". Anything else is a YAML file path.
+/// Built-in presets: "ortho-test", "crossed-test", "train", and "family-N" (N: digits): ortho-test's
+/// world around the structure family's member of seed N (truss_family.hpp). Anything else is a
+/// YAML file path.
 /// Throws InputError naming the file/preset and the problem.
 SceneSpec load_scene_spec(const std::string& preset_or_path);
 /// Parses scene YAML text; `source` (a file name or preset name) starts every error message.
