@@ -22,6 +22,16 @@ done
 [ "$(split_dirs R test crossed-test | sed -n 3p)" = "R/test/default/crossed-test/s1002" ] ||
   { echo "FAIL: split_dirs: $(split_dirs R test crossed-test | sed -n 3p)"; fail=1; }
 [ "$(SENSOR=configs/sensors/vlp-16.yaml split_sensor_tag)" = vlp-16 ] || { echo "FAIL: sensor tag"; fail=1; }
+# The structure family: nine members per split, different structures, each in its own split only.
+fv="$(split_family validation | tr '\n' ' ')" ft="$(split_family test | tr '\n' ' ')"
+[ "$(echo $fv | wc -w)" -eq 9 ] && [ "$(echo $ft | wc -w)" -eq 9 ] || { echo "FAIL: nine family members per split"; fail=1; }
+for m in $ft; do case " $fv " in *" $m "*) echo "FAIL: family member $m in both splits"; fail=1 ;; esac; done
+[ "$(split_scans_per_world family-5003)" = 10 ] || { echo "FAIL: family scans per world"; fail=1; }
+[ "$(split_dirs R validation family-5003 | sed -n 2p)" = "R/validation/default/family-5003/s101" ] ||
+  { echo "FAIL: family split_dirs"; fail=1; }
+split_dirs R validation family-6003 >"$dir/out" 2>"$dir/err"
+[ $? -eq 2 ] && [ "$(wc -l <"$dir/err")" -eq 1 ] && grep -q "other split" "$dir/err" ||
+  { echo "FAIL: a test member in the validation split was not refused"; fail=1; }
 
 # bad names: status 2, one line naming the name
 for call in "split_seeds nonsense" "split_scans_per_world nonsense" "split_dirs R test nonsense"; do
