@@ -46,3 +46,4 @@ ground_like_slab_factor: 2.0  # improved: parallel regions within this many rans
 vote_parallel_min_cos: 0.9  # improved: vote: a point lies like the support above this |cos| of its normal with the plane's
 vote_ground_factor: 2.0  # improved: vote: ... and within this many coplanar_tolerance of the plane (then the majority decides)
 fill_cell: 0.3  # improved: cell side of the support_min_fill grid (m)
+support_min_interior: 0  # improved: ... or support when this fraction of its filled cells have all 8 neighbours filled (plates; 0 = off)

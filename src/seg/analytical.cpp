@@ -43,14 +43,19 @@ RegionKind classify_region(const ClusterReport& r, const AnalyticalConfig& c, co
   return RegionKind::Other;
 }
 
-/// Fraction of the region's bounding rectangle (in its own plane) covered by its points, on a grid
-/// of `cell` (fill_cell, 0.3 m). A support surface is filled; the coplanar outer faces of a
-/// lattice, which region growing joins at the nodes into one broad region, cover a small fraction
-/// (bars 0.15 m wide every 2 m fill about a quarter of the cells).
-float fill_ratio(std::span<const Eigen::Vector3f> points, std::span<const std::int32_t> members, const ClusterReport& r,
-                 float cell) {
-  const Eigen::Vector3f e1 = r.main_axis, e2 = r.normal.cross(r.main_axis).normalized();
+/// The cells (sorted, unique keys) of a grid of `cell` in the region's own plane that its points
+/// occupy, and the number of cells of their bounding rectangle.
+struct OccupiedCells {
   std::vector<std::int64_t> keys;
+  double box = 1;
+  static std::int64_t key(std::int64_t iu, std::int64_t iv) { return (iu << 32) ^ std::int64_t(std::uint32_t(iv)); }
+};
+
+OccupiedCells occupied_cells(std::span<const Eigen::Vector3f> points, std::span<const std::int32_t> members,
+                             const ClusterReport& r, float cell) {
+  const Eigen::Vector3f e1 = r.main_axis, e2 = r.normal.cross(r.main_axis).normalized();
+  OccupiedCells out;
+  std::vector<std::int64_t>& keys = out.keys;
   keys.reserve(members.size());
   float u0 = std::numeric_limits<float>::infinity(), u1 = -u0, v0 = u0, v1 = -u0;
   for (std::int32_t m : members) {
@@ -63,13 +68,38 @@ float fill_ratio(std::span<const Eigen::Vector3f> points, std::span<const std::i
       const float f = std::floor(x / cell);
       return f > -1e15f && f < 1e15f ? std::int64_t(f) : f > 0 ? std::int64_t(1e15) : f < 0 ? -std::int64_t(1e15) : 0;
     };
-    keys.push_back((index(u) << 32) ^ std::int64_t(std::uint32_t(index(v))));
+    keys.push_back(OccupiedCells::key(index(u), index(v)));
   }
   std::sort(keys.begin(), keys.end());
-  const auto occupied = std::unique(keys.begin(), keys.end()) - keys.begin();
-  const double box = std::max(1.0, double(std::floor(u1 / cell) - std::floor(u0 / cell) + 1) *
-                                       double(std::floor(v1 / cell) - std::floor(v0 / cell) + 1));
-  return float(double(occupied) / box);
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  out.box = std::max(1.0, double(std::floor(u1 / cell) - std::floor(u0 / cell) + 1) *
+                              double(std::floor(v1 / cell) - std::floor(v0 / cell) + 1));
+  return out;
+}
+
+/// Fraction of the region's bounding rectangle (in its own plane) covered by its points, on a grid
+/// of `cell` (fill_cell, 0.3 m). A support surface is filled; the coplanar outer faces of a
+/// lattice, which region growing joins at the nodes into one broad region, cover a small fraction
+/// (bars 0.15 m wide every 2 m fill about a quarter of the cells).
+float fill_ratio(const OccupiedCells& cells) { return float(double(cells.keys.size()) / cells.box); }
+
+/// Fraction of the occupied cells whose eight neighbours are all occupied. A plate, however much of
+/// its bounding rectangle is lost to the shadows of the bars in front of it or to the view, is
+/// mostly interior; the coplanar faces of a lattice are strips of bars at most a cell or two wide
+/// (bar_max_width is 1.5 fill cells), interior at the nodes at most.
+float interior_fraction(const OccupiedCells& cells) {
+  if (cells.keys.empty()) return 0;
+  std::size_t interior = 0;
+  for (const std::int64_t k : cells.keys) {
+    const std::int64_t iu = k >> 32, iv = std::int64_t(std::int32_t(std::uint32_t(k & 0xffffffff)));
+    bool all = true;
+    for (int du = -1; du <= 1 && all; ++du)
+      for (int dv = -1; dv <= 1 && all; ++dv)
+        if ((du || dv) && !std::binary_search(cells.keys.begin(), cells.keys.end(), OccupiedCells::key(iu + du, iv + dv)))
+          all = false;
+    interior += all;
+  }
+  return float(double(interior) / double(cells.keys.size()));
 }
 
 /// Union-find with path halving.
@@ -259,9 +289,12 @@ std::vector<RegionKind> classify_regions(const AnalyticalConfig& c, std::span<co
     const bool ground_like =
         res.plane_found && std::abs(r.normal.dot(res.plane.head<3>())) > c.parallel_min_cos &&
         std::abs(plane_distance(res.plane, r.centroid)) < c.ground_like_slab_factor * c.ransac.distance_threshold;
-    if (kind == RegionKind::Support && !ground_like && c.support_min_fill > 0 &&
-        fill_ratio(points, members, r, c.fill_cell) < c.support_min_fill)
-      kind = RegionKind::BarFace;
+    if (kind == RegionKind::Support && !ground_like && c.support_min_fill > 0) {
+      const OccupiedCells cells = occupied_cells(points, members, r, c.fill_cell);
+      if (fill_ratio(cells) < c.support_min_fill &&
+          !(c.support_min_interior > 0 && interior_fraction(cells) >= c.support_min_interior))
+        kind = RegionKind::BarFace;
+    }
     r.accepted = kind == RegionKind::BarFace;
     r.support = kind == RegionKind::Support;
     res.clusters.push_back(r);

@@ -136,6 +136,10 @@ AnalyticalConfig analytical_config_for_mode(AnalyticalMode mode) {
   // Broad planar regions off the support plane that fill less than 95 % of their rectangle are
   // lattice faces (one fills about a quarter), not walls or plates.
   c.support_min_fill = 0.95f;
+  // ... unless a fifth of its filled cells are interior (all eight neighbours filled): a plate whose
+  // rectangle the bars' shadows or the view leave part empty. Chosen on the validation structure
+  // family (docs/results/regression-baseline.md, issue #35): walkways and roofs are background.
+  c.support_min_interior = 0.2f;
   c.planarity_max = 0.053f;
   c.coplanar_tolerance = 0.07f;
   c.linear_max = 0.07f;
@@ -216,6 +220,7 @@ void validate(const AnalyticalConfig& c) {
   factor(c.ground_like_slab_factor, "ground_like_slab_factor");
   factor(c.vote_ground_factor, "vote_ground_factor");
   length(c.fill_cell, "fill_cell", 100.0f);
+  if (!(c.support_min_interior >= 0 && c.support_min_interior <= 1)) fail("support_min_interior", "must be in [0, 1]");
   if (!(c.ground_snap >= 0) || !std::isfinite(c.ground_snap)) fail("ground_snap", "must be >= 0");
   positive(c.mixed_pixels.min_step, "mixed_min_step");
   if (!(c.mixed_pixels.range_step >= 0 && c.mixed_pixels.range_step <= 1)) fail("mixed_range_step", "must be in [0, 1]");
@@ -291,6 +296,8 @@ const std::vector<AnalyticalConfigField>& analytical_config_fields() {
       {"vote_ground_factor", FIELD(vote_ground_factor),
        "improved: vote: ... and within this many coplanar_tolerance of the plane (then the majority decides)"},
       {"fill_cell", FIELD(fill_cell), "improved: cell side of the support_min_fill grid (m)"},
+      {"support_min_interior", FIELD(support_min_interior),
+       "improved: ... or support when this fraction of its filled cells have all 8 neighbours filled (plates; 0 = off)"},
       {"ground_snap", FIELD(ground_snap), "improved: points in no region within this distance of the support plane are background (m; 0 = off)"},
       {"mixed_pixel_filter", FIELD(mixed_pixel_filter),
        "organized input: drop mixed pixels (between a bar's edge and the background) before every stage"},

@@ -167,6 +167,10 @@ struct AnalyticalConfig {
   float vote_ground_factor = 2.0f;  ///< see vote_parallel_min_cos
   /// Cell side (m) of the grid on which support_min_fill measures a region's filled fraction.
   float fill_cell = 0.3f;
+  /// A broad region that fails support_min_fill is support all the same when at least this
+  /// fraction of its occupied fill cells have all eight neighbours occupied: a plate (walkway,
+  /// roof) whose rectangle the bars' shadows or the view leave part empty (0 = off).
+  float support_min_interior = 0.0f;
 
   bool operator==(const AnalyticalConfig&) const = default;
 };
