@@ -118,7 +118,8 @@ void bind_sim(py::module_& m) {
         py::arg("pose") = py::none(), py::arg("seed") = 0, py::arg("index") = 0, py::arg("organized") = true,
         R"doc(Simulates one labelled LiDAR scan.
 
-scene: a preset (ortho-test, crossed-test, train, train-trees, train-dense) or a scene YAML path;
+scene: a preset (ortho-test, crossed-test, train, train-trees, train-dense, family-N) or a scene
+YAML path;
 sensor: os1-128, os1-64, vlp-16 or a sensor YAML path; pose: None (drawn as the dataset does), a
 4x4 sensor-to-scene matrix or 7 numbers tx ty tz qw qx qy qz. With pose=None the scan is, bit for
 bit, file `index` of `trussseg simulate --scene SCENE --sensor SENSOR --seed SEED`.
@@ -129,9 +130,11 @@ released while the scene is built and cast. Raises ValueError for a bad scene, s
         py::arg("bar_length") = 2.0f, py::arg("bar_width") = 0.15f, py::arg("profile") = "box",
         py::arg("thickness") = 0.012f, py::arg("tube_sides") = 12, py::arg("labels") = "face",
         py::arg("taper") = 0.4f,
-        R"doc(Generates a lattice structure (`trussseg truss`): layout orthogonal | crossed | tower, either
+        R"doc(Generates a lattice structure (`trussseg truss`): layout orthogonal | crossed | tower | warren | pratt | k | space,
+either
 cells (NX, NY, NZ; tower: NZ levels) or size (metres, rounded to whole bars), bar_length (node
-spacing, m), bar_width, profile box | tube | angle, thickness (angle legs), tube_sides, labels
+spacing, m), bar_width, profile box | tube | angle | ibeam | channel, thickness (angle, ibeam,
+channel plates), tube_sides, labels
 face | bar, taper (tower). Returns {"vertices": (V, 3) float32, "faces": (F, 3) int32,
 "labels": (F,) uint32, "label_count", "bars"}; the arrays own the generator's buffers (no copy).
 Raises ValueError naming the bad parameter.)doc");
