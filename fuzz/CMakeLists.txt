@@ -37,6 +37,7 @@ add_library(trussseg_seg_fuzzable STATIC ${TRUSSSEG_FUZZ_SEG_SOURCES}
   ${PROJECT_SOURCE_DIR}/src/sim/sensor.cpp
   ${PROJECT_SOURCE_DIR}/src/sim/bar.cpp
   ${PROJECT_SOURCE_DIR}/src/sim/truss.cpp
+  ${PROJECT_SOURCE_DIR}/src/sim/truss_family.cpp
   ${PROJECT_SOURCE_DIR}/src/sim/terrain.cpp
   ${PROJECT_SOURCE_DIR}/src/sim/trees.cpp
   ${PROJECT_SOURCE_DIR}/src/sim/random_bars.cpp
