@@ -146,3 +146,32 @@ TEST(Precision, ShortTrainingFollowsFp32) {
   EXPECT_LT(bf16.back(), bf16.front() / 10);
   EXPECT_LT(fp32.back(), fp32.front() / 10);
 }
+
+// PTv3 in bf16 (its linear layers autocast, its norms fed fp32): the logits of a small network on
+// one scan within 5 % of the largest fp32 logit, and a training step runs.
+TEST(Precision, Ptv3InBf16FollowsFp32) {
+  const ModelSpec spec = tiny_ptv3("C");
+  torch::Tensor truth;
+  const PointBatch batch = whole_scan(spec, floor_and_tube(2), &truth);
+  torch::manual_seed(6);
+  auto net = make_model(spec);
+  net->eval();
+  torch::Tensor fp32, bf16;
+  {
+    torch::NoGradGuard no_grad;
+    fp32 = net->forward(batch);
+    const PrecisionScope scope(Precision::bf16);
+    bf16 = net->forward(batch).to(torch::kFloat32);
+  }
+  EXPECT_LT((fp32 - bf16).abs().max().item<double>(), 0.05 * fp32.abs().max().item<double>());
+  EXPECT_GT((fp32 - bf16).abs().max().item<double>(), 0.0) << "the bf16 path was not taken";
+  net->train();
+  torch::Tensor logits;
+  {
+    const PrecisionScope scope(Precision::bf16);
+    logits = net->forward(batch).to(torch::kFloat32);
+  }
+  torch::binary_cross_entropy_with_logits(logits, truth).backward();
+  for (const auto& p : net->parameters())
+    if (p.grad().defined()) EXPECT_EQ(p.grad().scalar_type(), torch::kFloat32);
+}

@@ -31,6 +31,11 @@ torch::Tensor invert(const torch::Tensor& order) {
   return torch::empty_like(order).scatter_(1, order, pos);
 }
 
+/// Under bf16 products (learn/precision.hpp) a linear layer's output is bf16; the norms take fp32
+/// (libtorch 1.13's CPU layer_norm and batch_norm refuse bf16 input with fp32 parameters) and
+/// their statistics stay fp32. A no-op in fp32.
+torch::Tensor fp32(const torch::Tensor& x) { return x.to(torch::kFloat32); }
+
 }  // namespace
 
 SerializedPoints serialize_points(const torch::Tensor& grid_in, const torch::Tensor& feat, const std::vector<SerialOrder>& orders) {
@@ -101,11 +106,11 @@ BlockImpl::BlockImpl(const BlockOptions& o) : options_(o) {
 
 torch::Tensor BlockImpl::forward(const SerializedPoints& p) {
   torch::Tensor x = p.feat;
-  x = x + cpe_norm->forward(cpe_linear->forward(cpe_conv->forward(p.sparse()).feats));
+  x = x + cpe_norm->forward(fp32(cpe_linear->forward(cpe_conv->forward(p.sparse()).feats)));
   const std::int64_t k = options_.order_index % std::int64_t(p.orders.size());
-  const torch::Tensor a = attn->forward(norm1->forward(x), p.order[k], p.inverse[k], p.counts);
+  const torch::Tensor a = attn->forward(norm1->forward(fp32(x)), p.order[k], p.inverse[k], p.counts);
   x = x + drop_path(a, options_.drop_path, is_training());
-  const torch::Tensor m = fc2->forward(torch::gelu(fc1->forward(norm2->forward(x))));
+  const torch::Tensor m = fc2->forward(torch::gelu(fc1->forward(norm2->forward(fp32(x)))));
   return x + drop_path(m, options_.drop_path, is_training());
 }
 
@@ -142,7 +147,7 @@ std::pair<SerializedPoints, torch::Tensor> PoolingImpl::forward(const Serialized
   const torch::Tensor cl = parents.cluster.to(x.device());
   const torch::Tensor pooled = torch::zeros({m, x.size(1)}, x.options())
                                    .scatter_reduce(0, cl.unsqueeze(1).expand_as(x), x, "amax", /*include_self=*/false);
-  q.feat = torch::gelu(norm->forward(pooled));
+  q.feat = torch::gelu(norm->forward(fp32(pooled)));
   return {std::move(q), parents.cluster};
 }
 
@@ -154,8 +159,8 @@ UnpoolingImpl::UnpoolingImpl(int in, int skip, int out) {
 }
 
 torch::Tensor UnpoolingImpl::forward(const torch::Tensor& coarse, const SerializedPoints& fine, const torch::Tensor& cluster) {
-  const torch::Tensor up = torch::gelu(norm->forward(proj->forward(coarse)));
-  const torch::Tensor skip = torch::gelu(norm_skip->forward(proj_skip->forward(fine.feat)));
+  const torch::Tensor up = torch::gelu(norm->forward(fp32(proj->forward(coarse))));
+  const torch::Tensor skip = torch::gelu(norm_skip->forward(fp32(proj_skip->forward(fine.feat))));
   return skip + up.index_select(0, cluster.to(up.device()));
 }
 
@@ -165,7 +170,7 @@ EmbeddingImpl::EmbeddingImpl(int in, int channels, int kernel) {
 }
 
 torch::Tensor EmbeddingImpl::forward(const SerializedPoints& p) {
-  return torch::gelu(norm->forward(conv->forward(p.sparse()).feats));
+  return torch::gelu(norm->forward(fp32(conv->forward(p.sparse()).feats)));
 }
 
 }  // namespace trussseg::learn::ptv3
