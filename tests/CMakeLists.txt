@@ -41,6 +41,11 @@ foreach(script ${TRUSSSEG_CLI_TESTS})
     endif()
     set(labels "learn;cli")
   endif()
+  # The regression gate scores 180 simulated scans twice: a decision test, not a memory-safety one,
+  # and ten times slower under the sanitizers than the rest of the core suite; not in `-L core`.
+  if(name STREQUAL "regression")
+    set(labels "cli;gate")
+  endif()
   add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:trussseg> ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli.${name} PROPERTIES LABELS "${labels}")
 endforeach()

@@ -21,10 +21,11 @@ out="${OUT:-checkpoints/minkunet34c-$tag}"
 scans="${SCANS:-240}"
 
 "$build/trussseg" simulate --scene train-trees --count "$scans" --seed 9 --out "$data" >&2
-resume=()
-if [ -f "$out/train_state.json" ]; then resume=(--resume); fi
+# The network's shape on a new run; a resumed run keeps its own (run.json in OUT) and refuses them.
+shape=(--voxel "$voxel" --block 8)
+if [ -f "$out/train_state.json" ]; then shape=(--resume); fi
 # One libtorch thread and one OpenBLAS thread: on a shared machine a second worker thread spins
 # waiting for its partner and costs more processor time than it saves.
-OPENBLAS_NUM_THREADS=1 exec "$build/trussseg" train --model minkunet34c --features "$features" --voxel "$voxel" \
-  --block 8 --batch 4 --samples-per-scan 4 --precision bf16 --data "$data" --out "$out" --epochs "${EPOCHS:-40}" --val-split 0.2 \
-  --threads "${THREADS:-1}" --seed 1 "${resume[@]}"
+OPENBLAS_NUM_THREADS=1 exec "$build/trussseg" train --model minkunet34c "${shape[@]}" --features "$features" \
+  --batch 4 --samples-per-scan 4 --precision bf16 --data "$data" --out "$out" --epochs "${EPOCHS:-40}" --val-split 0.2 \
+  --threads "${THREADS:-1}" --seed 1
