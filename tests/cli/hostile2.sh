@@ -16,6 +16,12 @@ fast_fail() { EXPECT_TIMEOUT=10 expect_fail "$@"; }
 tiny_sensor "$dir/tiny.yaml"
 check make_scan "$T" simulate --scene ortho-test --sensor "$dir/tiny.yaml" --count 2 --seed 1 --out "$dir/d"
 scan="$dir/d/00000.pcd"
+mkdir "$dir/data" && cp "$dir/d/00000.pcd" "$dir/d/00001.pcd" "$dir/data/"
+# The learned cases (4, 5, 6, 9) need the learned methods. The sanitizer pass of scripts/test.sh
+# builds the core without libtorch on purpose (TRUSSSEG_WITH_TORCH=OFF) and the release pass runs
+# them; a build that asked for libtorch and found none fails cli.train.
+learned=1
+"$T" segment "$scan" -o "$dir/probe.pcd" --method learned --model "$dir/no-model" 2>&1 | grep -q "has no libtorch" && learned=0
 
 # ---- 1. a fixed sensor beyond +-1e6 m is refused with the scene file's key, before any ray
 for x in 1e20 1e30 1e7; do
@@ -32,8 +38,8 @@ YAML
   [ -e "$dir/far" ] && { echo "FAIL far_sensor_$x: output directory created"; fail=1; rm -rf "$dir/far"; }
 done
 
+if [ "$learned" = 1 ]; then
 # ---- 4. a model.json asking for layers no memory holds: one line naming model.json, no trace
-mkdir "$dir/data" && cp "$dir/d/00000.pcd" "$dir/d/00001.pcd" "$dir/data/"
 widen() {  # widen NAME PYTHON-EXPRESSION-ON-a: a copy of models/pointnet-vnc with its architecture changed
   cp -r "$SRC/models/pointnet-vnc" "$dir/$1"
   $py - "$dir/$1/model.json" "$2" <<'PY'
@@ -64,10 +70,11 @@ fast_fail model_wide_evaluate "wide/model.json: layer widths" evaluate --data "$
 fast_fail model_wide_init "wide/model.json: layer widths" train --model pointnet --features VNC --data "$dir/data" \
   --out "$dir/ft" --init "$dir/wide"
 [ -e "$dir/s.pcd" ] || [ -e "$dir/ft" ] && { echo "FAIL model_wide: an output was written"; fail=1; }
+fi
 
 # ---- 9, 12. bounded options: --votes as train bounds it, --limit -1 in one short line
-fast_fail votes_huge "--votes: must be in [1, 1000]" segment "$scan" -o "$dir/s.pcd" --method learned \
-  --model "$SRC/models/pointnet-vnc" --votes 1000000
+[ "$learned" = 1 ] && fast_fail votes_huge "--votes: must be in [1, 1000]" segment "$scan" -o "$dir/s.pcd" \
+  --method learned --model "$SRC/models/pointnet-vnc" --votes 1000000
 fast_fail limit_negative "--limit: must be a non-negative integer, got '-1'" evaluate --data "$dir/data" --limit -1
 [ "$(wc -c <"$dir/err")" -lt 200 ] || { echo "FAIL limit_negative: $(wc -c <"$dir/err")-byte message"; fail=1; }
 
@@ -112,6 +119,7 @@ cp "$dir/manifest.good" "$dir/v/manifest.csv"
 echo "00000.pcd,12,0123456789abcdef" >>"$dir/v/manifest.csv"
 verify_fail verify_conflicting_row "00000.pcd: listed with conflicting sizes or hashes"
 
+if [ "$learned" = 1 ]; then
 # ---- 5, 6. a resumed training whose optimiser state or best weights are corrupt is refused at
 # once, before any epoch, and leaves every file of the run as it was
 kill_when "$dir/run/train_state.json" "$T" train --model pointnet --data "$dir/data" --out "$dir/run" --epochs 500 \
@@ -137,6 +145,7 @@ fast_fail resume_best_truncated "best_truncated/model.pt: weights do not load" t
   --data "$dir/data" --out "$dir/best_truncated" --epochs 3 --val-split 0.5 --resume
 (cd "$dir/best_truncated" && md5sum -c --quiet "$dir/best_truncated.sums") ||
   { echo "FAIL resume_best_truncated: files changed"; fail=1; }
+fi
 
 [ "$fail" -eq 0 ] && echo "hostile2: ok"
 exit "$fail"
