@@ -148,9 +148,11 @@ int main(int argc, char** argv) {
               1e3 * wall[wall.size() / 2], 1e3 * total.cpu / steps, double(total.faults) / steps, peak_rss_mb());
   std::fflush(stdout);
 
-  // A training step (crops of the scan, batch 4, Adam) as train_model takes it: the difference of a
-  // run of `steps` steps and one of one step, so that building the network and its optimiser state
-  // (and their first faults) cancel out.
+  // A training step (crops of the scan, batch 4, Adam) as train_model takes it. Processor time: the
+  // difference of a run of `steps` steps and one of one step, so that building the network and its
+  // optimiser state cancel out. Page faults: those of the second run alone divided by its steps
+  // (its warm-up included): the first run has filled the allocator with blocks of every size the
+  // second asks for, so a difference of the two would count the first run's faults against it.
   const std::vector<ScanData> train{scan};
   auto run = [&](int n) {
     const Usage b = now();
@@ -159,12 +161,11 @@ int main(int argc, char** argv) {
   };
   const auto [one, one_s] = run(1);
   const auto [many, many_s] = run(steps);
-  const Usage per = many - one;
   std::vector<double> step_wall = many_s;
   std::sort(step_wall.begin(), step_wall.end());
   std::printf("training step (batch 4, %g m crops): median %.1f ms wall, %.1f ms processor, %.0f minor faults per step, "
               "peak RSS %.0f MB\n",
-              double(crop), 1e3 * step_wall[step_wall.size() / 2], 1e3 * per.cpu / (steps - 1), double(per.faults) / (steps - 1),
-              peak_rss_mb());
+              double(crop), 1e3 * step_wall[step_wall.size() / 2], 1e3 * (many.cpu - one.cpu) / (steps - 1),
+              double(many.faults) / (steps + 1), peak_rss_mb());
   return 0;
 }
