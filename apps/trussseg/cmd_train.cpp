@@ -76,6 +76,13 @@ void add_train_command(CLI::App& app) {
       "fine-tune: start from the weights of this trained model directory "
       "(same --model and --features; its architecture and normals are kept, and its sample size and block unless "
       "--points or --block is given)");
+  cmd->add_option("--snapshot", args->snapshot,
+                  "with --resume: write the unfinished run's best weights so far as a complete model directory "
+                  "(thresholds from its validation split), train nothing; the run is only read")
+      ->type_name("DIR");
+  cmd->add_option("--weights", args->weights,
+                  "fp32 | bf16 storage of the model's weights (bf16: half the size, computed in fp32 again)")
+      ->capture_default_str();
   cmd->add_option("--bench-steps", args->bench_steps,
                   "time N optimiser steps (after one warm-up) on the scans of --data, print their latency and the "
                   "peak memory, write nothing (Table 4; with --init the model's own architecture, points and block)")

@@ -30,9 +30,37 @@ std::shared_ptr<SegmentationNet> make_model_checked(const ModelSpec& spec, const
   }
 }
 
-void save_weights(torch::nn::Module& module, const fs::path& path) {
+WeightStorage parse_weight_storage(const std::string& name) {
+  if (name == "fp32") return WeightStorage::fp32;
+  if (name == "bf16") return WeightStorage::bf16;
+  throw InputError("--weights: '" + name + "' is not fp32 or bf16");
+}
+
+std::string to_string(WeightStorage storage) { return storage == WeightStorage::bf16 ? "bf16" : "fp32"; }
+
+namespace {
+
+// Module::save's layout (own parameters, own buffers, then one archive per child), each
+// floating-point tensor narrowed to bf16 when asked.
+void write_module(const torch::nn::Module& module, torch::serialize::OutputArchive& archive, WeightStorage storage) {
+  auto stored = [storage](const torch::Tensor& t) {
+    return storage == WeightStorage::bf16 && t.is_floating_point() ? t.detach().to(torch::kBFloat16) : t;
+  };
+  for (const auto& p : module.named_parameters(/*recurse=*/false)) archive.write(p.key(), stored(p.value()));
+  for (const auto& b : module.named_buffers(/*recurse=*/false)) archive.write(b.key(), stored(b.value()), /*is_buffer=*/true);
+  for (const auto& c : module.named_children()) {
+    if (!c.value()->is_serializable()) continue;
+    torch::serialize::OutputArchive child(archive.compilation_unit());
+    write_module(*c.value(), child, storage);
+    archive.write(c.key(), child);
+  }
+}
+
+}  // namespace
+
+void save_weights(torch::nn::Module& module, const fs::path& path, WeightStorage storage) {
   torch::serialize::OutputArchive archive;
-  module.save(archive);
+  write_module(module, archive, storage);
   write_file_atomically(path, [&](std::ostream& out) {
     try {
       archive.save_to(out);
@@ -42,29 +70,43 @@ void save_weights(torch::nn::Module& module, const fs::path& path) {
   });
 }
 
+namespace {
+
+// Module::load's walk, copying each stored tensor into the module's own (Module::load takes the
+// stored tensor's storage whole and so misreads bf16 storage; a copy converts it). Throws
+// InputError on a tensor whose shape is not the architecture's: copy_ would broadcast it.
+void read_module(torch::nn::Module& module, torch::serialize::InputArchive& archive, const fs::path& path,
+                 const std::string& prefix) {
+  auto take = [&](const std::string& key, torch::Tensor& into, bool is_buffer) {
+    torch::Tensor stored;
+    archive.read(key, stored, is_buffer);
+    if (stored.sizes() != into.sizes())
+      throw InputError(path.string() + ": weights do not match this architecture (tensor " + prefix + key + ")");
+    torch::NoGradGuard no_grad;
+    into.copy_(stored);
+  };
+  for (auto& p : module.named_parameters(/*recurse=*/false)) take(p.key(), p.value(), false);
+  for (auto& b : module.named_buffers(/*recurse=*/false)) take(b.key(), b.value(), true);
+  for (const auto& c : module.named_children()) {
+    if (!c.value()->is_serializable()) continue;
+    torch::serialize::InputArchive child;
+    archive.read(c.key(), child);
+    read_module(*c.value(), child, path, prefix + c.key() + ".");
+  }
+}
+
+}  // namespace
+
 void load_weights(torch::nn::Module& module, const fs::path& path, const torch::Device& device) {
   if (!fs::is_regular_file(path)) throw InputError(path.string() + ": no such weights file");
-  // Module::load replaces tensors whole (shape included), so a differently sized layer would load
-  // silently: compare every shape with the architecture's.
-  std::vector<std::pair<std::string, std::vector<std::int64_t>>> shapes;
-  for (const auto& p : module.named_parameters()) shapes.emplace_back(p.key(), p.value().sizes().vec());
-  for (const auto& b : module.named_buffers()) shapes.emplace_back(b.key(), b.value().sizes().vec());
+  module.to(device);
   try {
     torch::serialize::InputArchive archive;
     archive.load_from(path.string(), device);
-    module.load(archive);
+    read_module(module, archive, path, "");
   } catch (const c10::Error& e) {
     throw InputError(path.string() + ": weights do not load into this architecture (" + first_line(e) + ")");
   }
-  std::size_t k = 0;
-  auto check = [&](const std::string& name, const torch::Tensor& t) {
-    if (k >= shapes.size() || shapes[k].first != name || shapes[k].second != t.sizes().vec())
-      throw InputError(path.string() + ": weights do not match this architecture (tensor " + name + ")");
-    ++k;
-  };
-  for (const auto& p : module.named_parameters()) check(p.key(), p.value());
-  for (const auto& b : module.named_buffers()) check(b.key(), b.value());
-  module.to(device);
 }
 
 namespace {
@@ -206,7 +248,12 @@ std::string model_card(const nlohmann::json& m) {
     << fine_tuning_line(t)
     << "- seed " << t["seed"].get<std::uint64_t>() << ", device " << t["device"].get<std::string>() << ", "
     << t.value("precision", std::string("fp32")) << " products, "
-    << int(t["seconds"].get<double>()) << " s of training\n\n"
+    << int(t["seconds"].get<double>()) << " s of training\n"
+    << (t.contains("unfinished") ? "- a snapshot of the unfinished run " + t["unfinished"].value("run", std::string("?")) +
+                                       ": its best weights after " + std::to_string(t["unfinished"].value("epochs_run", 0)) +
+                                       " epochs\n"
+                                 : std::string())
+    << "- weights stored in " << m.value("weights", std::string("fp32")) << "\n\n"
     << "## Validation (held-out training-distribution scans, mean over scans)\n\n"
     << "| threshold rule | threshold | precision | recall | F1 | IoU |\n|---|---|---|---|---|---|\n";
   for (const auto& [name, key, thr] :

@@ -304,6 +304,40 @@ void load_resumed(SegmentationNet& net, torch::optim::Optimizer& optim, const Tr
   load_weights(*best, out_dir / "model.pt", device);
 }
 
+
+// Thresholds and validation metrics of the best weights (best_path), loaded into `net`.
+TrainSummary summarize_best_weights(SegmentationNet& net, const std::vector<ScanData>& val, const TrainOptions& opt,
+                                    const fs::path& best_path, const std::vector<EpochLog>& logs,
+                                    const EarlyStopping& stop, const torch::Device& device, Precision precision) {
+  load_weights(net, best_path, device);
+  net.eval();
+  TrainSummary summary;
+  summary.epochs = logs;
+  summary.best_epoch = stop.best_epoch();
+  summary.best_val_loss = stop.best();
+  for (const auto& p : net.parameters()) summary.parameters += p.numel();
+  std::vector<std::vector<float>> scores(val.size());
+  std::vector<float> pooled_scores;
+  std::vector<std::int8_t> pooled_truth;
+  for (std::size_t v = 0; v < val.size(); ++v) {
+    scores[v] = evaluate_scan(net, opt.model, val[v], opt.points, device, precision, opt.seed + v, opt.votes).score;
+    for (std::int64_t i : val[v].valid) {
+      pooled_scores.push_back(scores[v][std::size_t(i)]);
+      pooled_truth.push_back(val[v].truth[std::size_t(i)]);
+    }
+  }
+  summary.pr = threshold_max_f1(pooled_scores, pooled_truth);
+  summary.roc = threshold_max_gmean(pooled_scores, pooled_truth);
+  auto mean_metrics = [&](double t) {
+    std::vector<Confusion> per;
+    for (std::size_t v = 0; v < val.size(); ++v) per.push_back(confusion(val[v].truth, threshold_scores(scores[v], t)));
+    return summarize(per).mean;
+  };
+  summary.val_at_half = mean_metrics(0.5);
+  summary.val_at_pr = mean_metrics(summary.pr.threshold);
+  summary.val_at_roc = mean_metrics(summary.roc.threshold);
+  return summary;
+}
 }  // namespace
 
 void check_resumable(const TrainOptions& options, const fs::path& out_dir) {
@@ -409,35 +443,29 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
     if (cb.on_epoch) cb.on_epoch(log);
   }
 
-  // Thresholds and validation metrics of the best weights.
-  load_weights(*net, best_path, device);
-  net->eval();
-  TrainSummary summary;
-  summary.epochs = logs;
-  summary.best_epoch = stop.best_epoch();
-  summary.best_val_loss = stop.best();
-  for (const auto& p : net->parameters()) summary.parameters += p.numel();
-  std::vector<std::vector<float>> scores(val.size());
-  std::vector<float> pooled_scores;
-  std::vector<std::int8_t> pooled_truth;
-  for (std::size_t v = 0; v < val.size(); ++v) {
-    scores[v] = evaluate_scan(model, opt.model, val[v], opt.points, device, precision, opt.seed + v, opt.votes).score;
-    for (std::int64_t i : val[v].valid) {
-      pooled_scores.push_back(scores[v][std::size_t(i)]);
-      pooled_truth.push_back(val[v].truth[std::size_t(i)]);
-    }
-  }
-  summary.pr = threshold_max_f1(pooled_scores, pooled_truth);
-  summary.roc = threshold_max_gmean(pooled_scores, pooled_truth);
-  auto mean_metrics = [&](double t) {
-    std::vector<Confusion> per;
-    for (std::size_t v = 0; v < val.size(); ++v) per.push_back(confusion(val[v].truth, threshold_scores(scores[v], t)));
-    return summarize(per).mean;
-  };
-  summary.val_at_half = mean_metrics(0.5);
-  summary.val_at_pr = mean_metrics(summary.pr.threshold);
-  summary.val_at_roc = mean_metrics(summary.roc.threshold);
+  TrainSummary summary = summarize_best_weights(*net, val, opt, best_path, logs, stop, device, precision);
   for (const auto& p : {ckpt, optim_ckpt, state_path}) fs::remove(p);
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return summary;
+}
+
+TrainSummary summarize_unfinished(const std::vector<ScanData>& val, const TrainOptions& opt, const fs::path& out_dir,
+                                  const fs::path& weights) {
+  const auto t_start = std::chrono::steady_clock::now();
+  if (val.empty()) throw InputError("train: no validation scan (use more scans or a larger --val-split)");
+  const nlohmann::json state = resumable_state(opt, out_dir);
+  EarlyStopping stop(opt.early_stop);
+  std::vector<EpochLog> logs;
+  try {
+    stop.load_state(state.at("early_stopping"));
+    logs = logs_from_json(state.at("epochs"));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError((out_dir / "train_state.json").string() + ": malformed training state: " + e.what());
+  }
+  const torch::Device device = parse_device(opt.device);
+  const auto net = make_model_checked(opt.model, out_dir.string());
+  TrainSummary summary =
+      summarize_best_weights(*net, val, opt, weights, logs, stop, device, parse_precision(opt.precision));
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return summary;
 }

@@ -242,6 +242,33 @@ fi
 # its network or its steps.
 kill_when "$dir/ftk/train_state.json" "$T" train --model pointnet --data "$dir/data" --out "$dir/ftk" --epochs 500 \
   --points 128 --val-split 0.34 --init "$dir/m"
+# --snapshot writes the unfinished run's best weights so far as a model directory that segment
+# loads, here in bf16 (about half the file), and leaves the run as it was.
+if ! "$T" train --model pointnet --data "$dir/data" --out "$dir/ftk" --val-split 0.34 --resume \
+    --snapshot "$dir/snap" --weights bf16 >"$dir/out" 2>"$dir/err"; then
+  echo "FAIL snapshot: $(head -3 "$dir/err")"
+  fail=1
+else
+  $py - "$dir/snap/model.json" "$dir/snap/model.pt" "$dir/ftk/model.pt" <<'PY' || fail=1
+import json, os, sys
+m = json.load(open(sys.argv[1]))
+assert m["weights"] == "bf16" and m["training"]["unfinished"]["run"] == "ftk", m["training"]
+assert m["training"]["epochs_run"] >= 1 and m["input"]["points"] == 128, m["training"]
+ratio = os.path.getsize(sys.argv[2]) / os.path.getsize(sys.argv[3])
+assert 0.45 < ratio < 0.6, ratio
+PY
+  for f in train_state.json checkpoint.pt run.json; do
+    [ -e "$dir/ftk/$f" ] || { echo "FAIL snapshot: the run lost $f"; fail=1; }
+  done
+  "$T" segment "$dir/data/00001.pcd" -o "$dir/snap.pcd" --method learned --model "$dir/snap" >/dev/null 2>"$dir/err" ||
+    { echo "FAIL snapshot: segment: $(head -3 "$dir/err")"; fail=1; }
+fi
+expect_fail snapshot-no-resume "--snapshot: needs --resume" train --model pointnet --data "$dir/data" --out "$dir/ftk" \
+  --val-split 0.34 --snapshot "$dir/snap2"
+expect_fail snapshot-not-model "is not a model directory" train --model pointnet --data "$dir/data" --out "$dir/ftk" \
+  --val-split 0.34 --resume --snapshot "$dir/data"
+expect_fail weights "--weights" train --model pointnet --data "$dir/data" --out "$dir/ftk" --val-split 0.34 --resume \
+  --snapshot "$dir/snap" --weights fp8
 expect_fail resume-points "--points: not with --resume" train --model pointnet --data "$dir/data" --out "$dir/ftk" \
   --epochs 2 --points 64 --val-split 0.34 --resume
 expect_fail resume-batch "was started with batch 4, not 2" train --model pointnet --data "$dir/data" --out "$dir/ftk" \

@@ -407,6 +407,37 @@ TEST(ModelIo, SaveLoadRoundTripGivesIdenticalOutputs) {
   fs::remove_all(dir);
 }
 
+TEST(ModelIo, Bf16StorageHalvesTheFileAndLoadsTheRoundedWeightsAsFp32) {
+  const fs::path dir = fs::path(TRUSSSEG_BINARY_DIR) / "learn_test_bf16_weights";
+  fs::create_directories(dir);
+  const ModelSpec spec = small_pointnet2(parse_feature_set("VC"));
+  torch::manual_seed(8);
+  auto a = make_model(spec);
+  save_weights(*a, dir / "fp32.pt");
+  save_weights(*a, dir / "bf16.pt", WeightStorage::bf16);
+  // Two bytes a floating-point value instead of four; the archive's bookkeeping stays.
+  std::int64_t values = 0;
+  for (const auto& t : a->parameters()) values += t.numel();
+  for (const auto& t : a->buffers()) values += t.is_floating_point() ? t.numel() : 0;
+  const auto saved = std::int64_t(fs::file_size(dir / "fp32.pt")) - std::int64_t(fs::file_size(dir / "bf16.pt"));
+  EXPECT_GE(saved, 2 * values - 4096);
+  EXPECT_LE(saved, 2 * values + 4096);
+  torch::manual_seed(99);
+  auto b = make_model(spec);
+  load_weights(*b, dir / "bf16.pt", torch::kCPU);
+  // The saved module is untouched; the loaded one holds its weights rounded to bf16, in fp32.
+  const auto pa = a->named_parameters(), pb = b->named_parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    EXPECT_EQ(pa[i].value().scalar_type(), torch::kFloat32);
+    EXPECT_EQ(pb[i].value().scalar_type(), torch::kFloat32) << pb[i].key();
+    EXPECT_TRUE(torch::equal(pb[i].value(), pa[i].value().to(torch::kBFloat16).to(torch::kFloat32))) << pb[i].key();
+  }
+  EXPECT_EQ(parse_weight_storage("bf16"), WeightStorage::bf16);
+  EXPECT_THROW(parse_weight_storage("fp16"), InputError);
+  fs::remove_all(dir);
+}
+
 TEST(ModelIo, ResampledSpecScalesCentroidCountsAndTakesTheSameWeights) {
   const ModelSpec spec = small_pointnet2(parse_feature_set("VC"));  // npoint 64, 16 at 128 samples
   const ModelSpec dense = resample_spec(spec, 128, 384);

@@ -82,11 +82,82 @@ void bench_train_steps(const TrainRequest& a, const learn::TrainOptions& opt, co
               opt.batch, ms.size(), torch::get_num_threads(), mean, median, p95, peak_rss_mb());
 }
 
+/// model.json's description of a training on `scans` scans of --data, `val` of them for validation;
+/// `train` and `val` are the scans loaded (a snapshot loads no training scan) for the mean point count.
+nlohmann::json describe_run(const TrainRequest& a, const learn::TrainOptions& opt, const NormalsConfig& normals,
+                            const learn::TrainSummary& s, std::size_t scans, const std::vector<learn::ScanData>& train,
+                            const std::vector<learn::ScanData>& val, const nlohmann::json& initialized_from,
+                            learn::WeightStorage storage) {
+  // One directory: its name and dataset.json as before; several: a list of each.
+  nlohmann::json dirs = nlohmann::json::array(), datasets = nlohmann::json::array();
+  for (const auto& d : a.data) {
+    dirs.push_back(fs::path(d).lexically_normal().filename().string());
+    datasets.push_back(dataset_description(d));
+  }
+  nlohmann::json data{{"directory", a.data.size() == 1 ? dirs[0] : dirs},
+                      {"label_field", a.label_field},
+                      {"scans", scans},
+                      {"train_scans", scans - val.size()},
+                      {"val_scans", val.size()},
+                      {"val_split", a.val_split},
+                      {"points_per_scan_mean", 0},
+                      {"dataset", a.data.size() == 1 ? datasets[0] : datasets}};
+  std::size_t valid = 0;
+  for (const auto* set : {&train, &val})
+    for (const auto& sc : *set) valid += sc.valid.size();
+  data["points_per_scan_mean"] = double(valid) / double(train.size() + val.size());
+  nlohmann::json meta = learn::describe_model(opt.model, opt, normals, s, data);
+  if (!initialized_from.is_null()) meta["training"]["initialized_from"] = initialized_from;
+  meta["program"] = std::string("trussseg ") + kVersion;
+  meta["weights"] = learn::to_string(storage);
+  return meta;
+}
+
+/// Rewrites the weights file `from` of a `spec` network into `to` with `storage`.
+void write_weights(const learn::ModelSpec& spec, const fs::path& from, const fs::path& to, learn::WeightStorage storage) {
+  const auto net = learn::make_model_checked(spec, from.string());
+  learn::load_weights(*net, from, torch::kCPU);
+  learn::save_weights(*net, to, storage);
+}
+
+/// train --snapshot: the unfinished run in --out, its best weights so far, as a complete model
+/// directory; the run itself is only read, so this may run beside it.
+void write_snapshot(const TrainRequest& a, const learn::TrainOptions& opt, const NormalsConfig& normals,
+                    std::size_t scans, const std::vector<learn::ScanData>& val, const nlohmann::json& initialized_from,
+                    learn::WeightStorage storage) {
+  const fs::path dir = a.snapshot;
+  // Writes a copy of the run's best weights before its description: a snapshot taken while the
+  // run improves again describes the weights it holds.
+  fs::create_directories(dir);
+  write_weights(opt.model, fs::path(a.out) / "model.pt", dir / "model.pt", storage);
+  learn::TrainOptions scored = opt;
+  scored.init_weights.clear();
+  const learn::TrainSummary s = learn::summarize_unfinished(val, scored, a.out, dir / "model.pt");
+  nlohmann::json meta = describe_run(a, opt, normals, s, scans, {}, val, initialized_from, storage);
+  meta["training"]["unfinished"] = {{"run", fs::path(a.out).lexically_normal().filename().string()},
+                                    {"epochs_run", s.epochs.size()}};
+  fs::copy_file(fs::path(a.out) / "epochs.csv", dir / "epochs.csv", fs::copy_options::overwrite_existing);
+  learn::write_model_dir(dir, meta);
+  std::printf("train: %s: snapshot of %s after %zu epochs (best %d), val IoU %.2f %% (PR threshold %.4f), %.2f %% (ROC threshold %.4f)\n",
+              dir.c_str(), a.out.c_str(), s.epochs.size(), s.best_epoch, 100 * s.val_at_pr.iou, s.pr.threshold,
+              100 * s.val_at_roc.iou, s.roc.threshold);
+}
+
 }  // namespace
 
 void run_train(const TrainRequest& a) {
   learn::TrainOptions opt;
   static_cast<learn::TrainSettings&>(opt) = a.opt;
+  const bool snapshot = !a.snapshot.empty();
+  const learn::WeightStorage storage = learn::parse_weight_storage(a.weights);
+  if (snapshot) {
+    if (!opt.resume) throw InputError("--snapshot: needs --resume (it describes the unfinished run in --out)");
+    if (fs::weakly_canonical(a.snapshot) == fs::weakly_canonical(a.out))
+      throw InputError("--snapshot " + a.snapshot + ": must not be the run's own directory (--out)");
+    // A snapshot replaces a model directory, never files of something else.
+    if (fs::exists(a.snapshot) && !fs::is_empty(a.snapshot) && !fs::exists(fs::path(a.snapshot) / "model.json"))
+      throw InputError("--snapshot " + a.snapshot + ": exists and is not a model directory");
+  }
   learn::set_threads(a.threads);
   learn::parse_device(opt.device);  // fail before the slow loading
   const learn::FeatureSet features = learn::parse_feature_set(a.features);
@@ -192,15 +263,20 @@ void run_train(const TrainRequest& a) {
   const bool tty = ::isatty(::fileno(stderr));
   std::vector<learn::ScanData> train, val;
   for (std::size_t i = 0; i < files.size(); ++i) {
+    const bool is_val = std::binary_search(val_idx.begin(), val_idx.end(), i);
+    if (snapshot && !is_val) continue;  // a snapshot scores the validation split only
     const PointCloud cloud = read_pcd(files[i]);
     if (!cloud.has(a.label_field))
       throw InputError(files[i].string() + ": no field '" + a.label_field + "' (--label-field)");
     learn::ScanData scan = learn::prepare_scan(cloud, normals, a.label_field, files[i].filename().string());
-    const bool is_val = std::binary_search(val_idx.begin(), val_idx.end(), i);
     (is_val ? val : train).push_back(std::move(scan));
     if (tty) std::fprintf(stderr, "\rtrain: loading scans %zu/%zu", i + 1, files.size());
   }
   if (tty) std::fprintf(stderr, "\n");
+  if (snapshot) {
+    write_snapshot(a, opt, normals, files.size(), val, initialized_from, storage);
+    return;
+  }
   char per[64] = "scan";
   if (opt.model.block > 0) std::snprintf(per, sizeof per, "block of %g m", double(opt.model.block));
   if (opt.model.train_crop() > 0)
@@ -230,28 +306,9 @@ void run_train(const TrainRequest& a) {
     write_file_atomically(run_path, [&](std::ostream& o) { o << run.dump(2) << '\n'; });
   }
   const learn::TrainSummary s = learn::train_model(train, val, opt, a.out, cb);
-
-  // One directory: its name and dataset.json as before; several: a list of each.
-  nlohmann::json dirs = nlohmann::json::array(), datasets = nlohmann::json::array();
-  for (const auto& d : a.data) {
-    dirs.push_back(fs::path(d).lexically_normal().filename().string());
-    datasets.push_back(dataset_description(d));
-  }
-  nlohmann::json data{{"directory", a.data.size() == 1 ? dirs[0] : dirs},
-                      {"label_field", a.label_field},
-                      {"scans", files.size()},
-                      {"train_scans", train.size()},
-                      {"val_scans", val.size()},
-                      {"val_split", a.val_split},
-                      {"points_per_scan_mean", 0},
-                      {"dataset", a.data.size() == 1 ? datasets[0] : datasets}};
-  std::size_t valid = 0;
-  for (const auto* set : {&train, &val})
-    for (const auto& sc : *set) valid += sc.valid.size();
-  data["points_per_scan_mean"] = double(valid) / double(files.size());
-  nlohmann::json meta = learn::describe_model(opt.model, opt, normals, s, data);
-  if (!initialized_from.is_null()) meta["training"]["initialized_from"] = initialized_from;
-  meta["program"] = std::string("trussseg ") + kVersion;
+  const fs::path best = fs::path(a.out) / "model.pt";
+  if (storage != learn::WeightStorage::fp32) write_weights(opt.model, best, best, storage);
+  nlohmann::json meta = describe_run(a, opt, normals, s, files.size(), train, val, initialized_from, storage);
   learn::write_model_dir(a.out, meta);
   fs::remove(run_path);
   std::printf(
@@ -259,5 +316,6 @@ void run_train(const TrainRequest& a) {
       a.out.c_str(), s.best_epoch, s.epochs.size(), 100 * s.val_at_pr.iou, s.pr.threshold, 100 * s.val_at_roc.iou,
       s.roc.threshold, s.seconds);
 }
+
 
 }  // namespace trussseg::cli

@@ -39,9 +39,20 @@ std::string first_line(const c10::Error& e);
 /// make_model(spec), with libtorch's refusals (out of memory) as InputError naming `source`.
 std::shared_ptr<SegmentationNet> make_model_checked(const ModelSpec& spec, const std::string& source);
 
-/// Saves a module's parameters and buffers atomically (temporary file + rename).
-void save_weights(torch::nn::Module& module, const std::filesystem::path& path);
-/// Throws InputError naming the file if it is missing or does not match the module.
+/// How model.pt stores its floating-point tensors. bf16 halves the file (MinkUNet34C's 37.8 M
+/// weights: 151 MB in fp32); a network always computes with fp32 master weights, so bf16 weights are
+/// widened again when they load.
+enum class WeightStorage { fp32, bf16 };
+/// "fp32" | "bf16"; anything else throws InputError naming --weights.
+WeightStorage parse_weight_storage(const std::string& name);
+std::string to_string(WeightStorage storage);
+
+/// Saves a module's parameters and buffers atomically (temporary file + rename), as Module::save
+/// lays them out, its floating-point tensors in `storage` (the module itself is not changed).
+void save_weights(torch::nn::Module& module, const std::filesystem::path& path,
+                  WeightStorage storage = WeightStorage::fp32);
+/// Throws InputError naming the file if it is missing or does not match the module. Weights stored
+/// in bf16 load as fp32.
 void load_weights(torch::nn::Module& module, const std::filesystem::path& path, const torch::Device& device);
 
 /// The normals settings a model was trained with, as model.json's input.normals holds them (the

@@ -66,4 +66,12 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
                          const TrainOptions& options, const std::filesystem::path& out_dir,
                          const TrainCallbacks& callbacks = {});
 
+/// The unfinished training in out_dir described as train_model would describe it if it stopped now:
+/// its epochs so far and its best weights so far, as copied to `weights` (out_dir's model.pt may be
+/// replaced meanwhile), with their thresholds and validation metrics on `val` (the run's own
+/// validation split). Reads the run and writes nothing, so it may run beside the training. Throws
+/// InputError as check_resumable does.
+TrainSummary summarize_unfinished(const std::vector<ScanData>& val, const TrainOptions& options,
+                                  const std::filesystem::path& out_dir, const std::filesystem::path& weights);
+
 }  // namespace trussseg::learn

@@ -34,6 +34,8 @@ struct TrainRequest {
   bool lr_given = false;      ///< --lr was on the command line (else each model's own default)
   bool small = false;         ///< --small: ptv3's CPU-sized configuration instead of the paper's
   int bench_steps = 0;        ///< --bench-steps: time this many optimiser steps, write no model (0 = train)
+  std::string snapshot;       ///< --snapshot: with --resume, write the run's best weights so far there, train nothing
+  std::string weights = "fp32";  ///< --weights: fp32 | bf16 storage of the written model.pt
   /// The first of the options that shape the network or its input (--points, --block, --voxel,
   /// --small, --radius-scale, --normals-k) given on the command line, empty if none: a resumed run
   /// refuses them, since it keeps the interrupted run's own (run.json in --out).
@@ -41,7 +43,7 @@ struct TrainRequest {
   learn::TrainSettings opt;
 };
 
-inline constexpr int kLearnPluginVersion = 8;
+inline constexpr int kLearnPluginVersion = 9;
 
 /// What the plugin's entry point returns. Both functions throw InputError on bad input.
 struct LearnPlugin {
