@@ -142,6 +142,14 @@ nlohmann::json describe_model(const ModelSpec& spec, const TrainOptions& o, cons
                       {"val_iou", e.val_iou}, {"lr", e.lr}, {"seconds", e.seconds}});
   double total_seconds = 0;
   for (const auto& e : s.epochs) total_seconds += e.seconds;
+  // Point Transformer V3 trains with Pointcept's recipe (trainer.hpp), the others with the paper's.
+  const bool transformer = std::holds_alternative<PTv3Spec>(spec.arch);
+  const OneCycleSchedule::Config cycle;
+  const nlohmann::json one_cycle{{"name", "OneCycleLR"}, {"max_lr", o.lr}, {"pct_start", cycle.pct_start},
+                                 {"div_factor", cycle.div}, {"final_div_factor", cycle.final_div}, {"anneal_strategy", "cos"},
+                                 {"steps", "per optimiser step over all epochs_max"}};
+  const nlohmann::json plateau{{"name", "ReduceLROnPlateau"}, {"factor", o.plateau.factor}, {"patience", o.plateau.patience},
+                               {"threshold", o.plateau.threshold}, {"threshold_mode", "rel"}};
   return {
       {"format", "trussseg-model"},
       {"format_version", 1},
@@ -162,9 +170,9 @@ nlohmann::json describe_model(const ModelSpec& spec, const TrainOptions& o, cons
       {"training",
        {{"epochs_max", o.epochs}, {"epochs_run", int(s.epochs.size())}, {"best_epoch", s.best_epoch},
         {"batch", o.batch}, {"samples_per_scan", o.samples_per_scan}, {"lr", o.lr}, {"weight_decay", o.weight_decay}, {"seed", o.seed},
-        {"loss", "binary cross-entropy"}, {"optimizer", "Adam"},
-        {"scheduler", {{"name", "ReduceLROnPlateau"}, {"factor", o.plateau.factor}, {"patience", o.plateau.patience},
-                       {"threshold", o.plateau.threshold}, {"threshold_mode", "rel"}}},
+        {"loss", transformer ? "cross-entropy + Lovasz-softmax" : "binary cross-entropy"},
+        {"optimizer", transformer ? "AdamW, the transformer blocks at a tenth of the rate" : "Adam"},
+        {"scheduler", transformer ? one_cycle : plateau},
         {"early_stopping_patience", o.early_stop},
         {"batchnorm_recomputed_over_scans", spec.voxel_input() ? o.batchnorm_scans : 0},
         {"augmentation", {{"yaw_rotation", o.rotate}, {"jitter_sigma_m", o.jitter}}},
@@ -199,6 +207,20 @@ std::string fine_tuning_line(const nlohmann::json& training) {
   return line.empty() ? line : line + "; the other lines describe this run\n";
 }
 
+/// "Adam lr 0.001, ReduceLROnPlateau (0.1, patience 3)" or the one-cycle recipe, as model.json records it.
+std::string schedule_line(const nlohmann::json& t) {
+  std::ostringstream o;
+  const nlohmann::json& sch = t.value("scheduler", nlohmann::json::object());
+  o << t.value("optimizer", std::string("Adam")) << ", ";
+  if (sch.value("name", std::string()) == "OneCycleLR")
+    o << "one-cycle schedule to a peak rate of " << t["lr"].get<double>() << " (warm-up " << sch.value("pct_start", 0.0) * 100
+      << " % of the steps, cosine)";
+  else
+    o << "lr " << t["lr"].get<double>() << ", ReduceLROnPlateau (" << sch.value("factor", 0.1) << ", patience "
+      << sch.value("patience", 3) << ")";
+  return o.str();
+}
+
 std::string model_card(const nlohmann::json& m) {
   std::ostringstream o;
   const auto& a = m["architecture"];
@@ -218,6 +240,9 @@ std::string model_card(const nlohmann::json& m) {
     << "Binary segmentation of lattice-structure points (1) against everything else (0) in LiDAR scans,\n"
     << "after Soler Mora et al. (CMES 2025), §6. Built and documented by `trussseg train`; see docs/learning.md.\n\n"
     << "## Use\n\n    trussseg segment --method learned --model <this directory> --threshold pr|roc|<number> ...\n\n"
+    << (a["kind"] == "ptv3" ? std::string("- decides by argmax over its two classes (score > 0.5), as the paper's PTv3: `--threshold pr` and\n"
+                                          "  `roc` decide at 0.5; the rules' thresholds below are recorded for comparison only\n")
+                            : std::string())
     << (m.contains("parameters") ? "- " + std::to_string(m["parameters"].get<std::int64_t>()) + " trainable parameters\n\n" : std::string())
     << "## Input\n\n"
     << "- features: " << m["input"]["features"].get<std::string>() << " (channels: " << m["input"]["channels"].dump() << ")\n"
@@ -237,8 +262,8 @@ std::string model_card(const nlohmann::json& m) {
     << "- epochs run: " << t["epochs_run"].get<int>() << " (best " << t["best_epoch"].get<int>() << ", at most "
     << t["epochs_max"].get<int>() << "), batch " << t["batch"].get<int>()
     << (samples > 1 ? ", " + std::to_string(samples) + " samples per scan and epoch" : std::string())
-    << ", Adam lr " << t["lr"].get<double>()
-    << ", ReduceLROnPlateau (0.1, patience 3), early stopping after " << t["early_stopping_patience"].get<int>() << "\n"
+    << ", " << schedule_line(t) << ", early stopping after " << t["early_stopping_patience"].get<int>() << "\n"
+    << "- loss: " << t.value("loss", std::string("binary cross-entropy")) << "\n"
     << "- augmentation: yaw rotation " << (t["augmentation"]["yaw_rotation"].get<bool>() ? "on" : "off")
     << ", jitter sigma " << t["augmentation"]["jitter_sigma_m"].get<double>() << " m\n"
     << (t.value("batchnorm_recomputed_over_scans", 0) > 0
