@@ -75,6 +75,30 @@ void read_xyz(const Cloud2& msg, const PointField* (&f)[3], float* (&out)[3]) {
   }
 }
 
+/// Element 0 of field `f` of every point as a float, into `out` (width * height floats).
+void read_scalar(const Cloud2& msg, const PointField& f, float* out) {
+  std::size_t i = 0;
+  for (std::uint32_t r = 0; r < msg.height; ++r) {
+    const std::uint8_t* p = msg.data.data() + std::size_t(r) * msg.row_step + f.offset;
+    for (std::uint32_t c = 0; c < msg.width; ++c, ++i, p += msg.point_step) {
+      auto get = [&](auto v) {
+        std::memcpy(&v, p, sizeof v);
+        out[i] = static_cast<float>(v);
+      };
+      switch (f.datatype) {
+        case PointField::INT8: get(std::int8_t{}); break;
+        case PointField::UINT8: get(std::uint8_t{}); break;
+        case PointField::INT16: get(std::int16_t{}); break;
+        case PointField::UINT16: get(std::uint16_t{}); break;
+        case PointField::INT32: get(std::int32_t{}); break;
+        case PointField::UINT32: get(std::uint32_t{}); break;
+        case PointField::FLOAT32: get(float{}); break;
+        default: get(double{}); break;
+      }
+    }
+  }
+}
+
 /// Calls f(point_index, point_bytes) for every point in row-major order.
 template <typename F>
 void for_each_point(const Cloud2& msg, F&& f) {
@@ -95,7 +119,7 @@ void check_pred_size(const Cloud2& msg, std::span<const std::uint8_t> pred) {
 
 }  // namespace
 
-PointCloud xyz_from_ros(const Cloud2& msg) {
+PointCloud xyz_from_ros(const Cloud2& msg, bool with_range) {
   check_layout(msg);
   PointCloud cloud;
   cloud.width = msg.width;
@@ -115,6 +139,12 @@ PointCloud xyz_from_ros(const Cloud2& msg) {
     out[k] = reinterpret_cast<float*>(field.bytes.data());
   }
   if (n) read_xyz(msg, f, out);
+  const PointField* range = with_range ? find_field(msg, "range") : nullptr;
+  if (range) {
+    Field& field = cloud.add_field({"range", ScalarKind::Float, 4, 1});
+    field.bytes.resize(n * sizeof(float));
+    if (n) read_scalar(msg, *range, reinterpret_cast<float*>(field.bytes.data()));
+  }
   return cloud;
 }
 

@@ -59,7 +59,9 @@ using PointField = sensor_msgs::PointField_<MessageAllocator<void>>;
 /// kept, so organized clouds stay organized. Throws InputError with a one-line reason for a cloud
 /// that cannot be read: a missing or non-float x/y/z, a field outside point_step, row_step shorter
 /// than width * point_step, data shorter than height * row_step, big-endian data.
-PointCloud xyz_from_ros(const Cloud2& msg);
+/// With `with_range`, a `range` field of the message (any numeric type) comes along as F4, for
+/// the no-return rule that reads it (NoReturn::Zero).
+PointCloud xyz_from_ros(const Cloud2& msg, bool with_range = false);
 
 /// An output cloud made of an input cloud's points: its layout, and what to take from the input.
 /// roscpp publishes it as a sensor_msgs/PointCloud2 (the traits below) and serializes it straight

@@ -5,6 +5,7 @@
 //   ~method     analytical | learned                        (default analytical)
 //   ~mode       analytical mode, e.g. improved, hybrid      (default: the config's, else improved)
 //   ~config     analytical YAML config file                 (default none)
+//   ~no_return  auto | nan | zero: which points are no returns (default auto: NaN and the origin)
 //   ~model      learned model directory                     (required with method learned)
 //   ~threshold  learned decision threshold: pr, roc or a value in [0, 1]   (default pr)
 //   ~device     learned inference device: cpu or cuda[:N]   (default cpu)
@@ -76,6 +77,7 @@ trussseg::cli::MethodOptions read_method_options(const ros::NodeHandle& pnh) {
   read_param(pnh, "method", o.method);
   read_param(pnh, "mode", o.mode);
   read_param(pnh, "config", o.config);
+  read_param(pnh, "no_return", o.no_return);
   read_param(pnh, "model", o.learned.model_dir);
   read_param(pnh, "threshold", o.learned.threshold, true);
   read_param(pnh, "device", o.learned.device);
@@ -91,8 +93,8 @@ trussseg::cli::MethodOptions read_method_options(const ros::NodeHandle& pnh) {
 class SegmentationNode {
  public:
   SegmentationNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& input,
-                   trussseg::cli::CloudSegmenter segmenter)
-      : segmenter_(std::move(segmenter)) {
+                   trussseg::cli::CloudSegmenter segmenter, bool with_range)
+      : segmenter_(std::move(segmenter)), with_range_(with_range) {
     segmented_ = pnh.advertise<trussseg::ros_adapter::Cloud2>("segmented", 1);
     structure_ = pnh.advertise<trussseg::ros_adapter::Cloud2>("structure", 1);
     // Queue size 1: the newest cloud replaces a waiting one (see the file comment). No Nagle delay:
@@ -106,7 +108,7 @@ class SegmentationNode {
   void on_cloud(const trussseg::ros_adapter::Cloud2ConstPtr& msg) {
     const auto start = Clock::now();
     try {
-      trussseg::PointCloud cloud = trussseg::ros_adapter::xyz_from_ros(*msg);
+      trussseg::PointCloud cloud = trussseg::ros_adapter::xyz_from_ros(*msg, with_range_);
       trussseg::require_valid_points(cloud, "cloud");
       const auto converted = Clock::now();
       const trussseg::cli::CloudDecision decision = segmenter_(cloud);
@@ -130,6 +132,7 @@ class SegmentationNode {
   }
 
   trussseg::cli::CloudSegmenter segmenter_;
+  bool with_range_;  ///< read the range field too (~no_return zero)
   ros::Publisher segmented_, structure_;
   ros::Subscriber input_;
 };
@@ -143,9 +146,12 @@ int main(int argc, char** argv) {
   ros::NodeHandle nh, pnh("~");
   trussseg::cli::CloudSegmenter segmenter;
   std::string input = "/os1_cloud_node/points";
+  bool with_range = false;
   try {
     read_param(pnh, "input", input);
-    segmenter = trussseg::cli::make_segmenter(read_method_options(pnh));
+    const trussseg::cli::MethodOptions options = read_method_options(pnh);
+    with_range = options.no_return == "zero";
+    segmenter = trussseg::cli::make_segmenter(options);
   } catch (const trussseg::InputError& e) {
     // make_segmenter speaks of the CLI's options (--model, --method learned); here they are the
     // node's parameters of the same names.
@@ -161,7 +167,7 @@ int main(int argc, char** argv) {
     ROS_FATAL("trussseg_node: internal error: %s", e.what());
     return 1;
   }
-  SegmentationNode node(nh, pnh, input, std::move(segmenter));
+  SegmentationNode node(nh, pnh, input, std::move(segmenter), with_range);
   ros::spin();
   return 0;
 }

@@ -6,6 +6,7 @@
 #include "learn_plugin.hpp"
 #include "trussseg/config/analytical_config_yaml.hpp"
 #include "trussseg/core/error.hpp"
+#include "trussseg/core/no_return.hpp"
 #include "trussseg/io/read_file.hpp"
 #include "trussseg/seg/analytical.hpp"
 
@@ -17,6 +18,11 @@ void add_method_options(CLI::App& cmd, MethodOptions& o) {
       ->capture_default_str();
   cmd.add_option("--mode", o.mode, "analytical mode (default: the config's, else 'improved')");
   cmd.add_option("--config", o.config, "analytical YAML config (see configs/analytical/)");
+  cmd.add_option("--no-return", o.no_return,
+                 "which points are no returns: auto (NaN, and points at exactly the origin), nan (NaN only) or zero "
+                 "(auto's, and points whose range field is 0)")
+      ->check(CLI::IsMember({"auto", "nan", "zero"}))
+      ->capture_default_str();
   cmd.add_option("--model", o.learned.model_dir, "learned model directory (see models/)");
   cmd.add_option("--threshold", o.learned.threshold, "learned decision threshold: pr, roc or a value in [0,1]; evaluate takes several, "
                  "comma-separated (pr,roc), scored from one inference pass")
@@ -36,6 +42,29 @@ void add_method_options(CLI::App& cmd, MethodOptions& o) {
 
 namespace {
 
+// The cloud's positions, its no returns set to NaN (its range field read under NoReturn::Zero);
+// `marked` counts the points the rule set.
+std::vector<Eigen::Vector3f> positions_of(const PointCloud& cloud, NoReturn rule, std::size_t* marked = nullptr) {
+  std::vector<Eigen::Vector3f> points = cloud.positions();
+  const Field* range = rule == NoReturn::Zero ? cloud.find("range") : nullptr;
+  const std::vector<float> ranges = range && range->spec.count == 1 ? cloud.scalar("range") : std::vector<float>{};
+  const std::size_t n = mark_no_returns(points, rule, ranges);
+  if (marked) *marked = n;
+  return points;
+}
+
+// The learned method sees the cloud with its no returns as NaN, copied only when it has some.
+CloudSegmenter with_no_returns(CloudSegmenter learned, NoReturn rule) {
+  return [learned = std::move(learned), rule](const PointCloud& cloud) {
+    std::size_t marked = 0;
+    const std::vector<Eigen::Vector3f> points = positions_of(cloud, rule, &marked);
+    if (marked == 0) return learned(cloud);
+    PointCloud copy = cloud;
+    copy.set_positions(points);
+    return learned(copy);
+  };
+}
+
 AnalyticalConfig analytical_config(const MethodOptions& o) {
   if (o.config.empty()) return analytical_config_for_mode(o.mode.empty() ? "improved" : o.mode);
   // --mode with --config: the mode's preset is the base and the file's keys override it, exactly as
@@ -49,17 +78,25 @@ AnalyticalConfig analytical_config(const MethodOptions& o) {
 CloudSegmenter make_segmenter(const MethodOptions& o) {
   if (o.learned.threshold.find(',') != std::string::npos)
     throw InputError("--threshold: one threshold only (a comma-separated list is for evaluate)");
+  NoReturn rule;
+  try {
+    rule = parse_no_return(o.no_return);
+  } catch (const InputError&) {
+    throw InputError("--no-return: '" + o.no_return + "' is not auto, nan or zero");
+  }
   if (o.method == "learned") {
     if (o.learned.model_dir.empty()) throw InputError("--model: required with --method learned");
     if (!o.mode.empty() || !o.config.empty()) throw InputError("--mode/--config: only for --method analytical");
-    return learn_plugin("--method learned").make_learned_segmenter(o.learned);
+    return with_no_returns(learn_plugin("--method learned").make_learned_segmenter(o.learned), rule);
   }
   if (!o.learned.model_dir.empty()) throw InputError("--model: only for --method learned");
   if (o.learned.points != 0) throw InputError("--points: only for --method learned");
   if (!o.learned.precision.empty()) throw InputError("--precision: only for --method learned");
-  auto segmenter = std::make_shared<AnalyticalSegmenter>(analytical_config(o));
-  return [segmenter](const PointCloud& cloud) {
-    const auto points = cloud.positions();
+  AnalyticalConfig config = analytical_config(o);
+  config.no_return = rule;
+  auto segmenter = std::make_shared<AnalyticalSegmenter>(config);
+  return [segmenter, rule](const PointCloud& cloud) {
+    const auto points = positions_of(cloud, rule);
     AnalyticalResult result = segmenter->segment(points, cloud.width, cloud.height);
     CloudDecision d;
     d.pred = std::move(result.pred);

@@ -15,10 +15,11 @@ struct MethodOptions {
   std::string method = "analytical";  ///< analytical | learned
   std::string mode;                   ///< analytical mode (empty: the config's, else the default mode)
   std::string config;                 ///< analytical YAML config
+  std::string no_return = "auto";     ///< auto | nan | zero (core/no_return.hpp)
   LearnedOptions learned;
 };
 
-/// Adds --method, --mode, --config, --model, --threshold, --device to a subcommand.
+/// Adds --method, --mode, --config, --no-return, --model, --threshold, --device, ... to a subcommand.
 void add_method_options(CLI::App& cmd, MethodOptions& options);
 /// Builds the segmenter once (loading configs/models); throws InputError naming the bad option.
 /// One threshold only: a list in --threshold is refused (evaluate_thresholds takes it apart first).

@@ -28,6 +28,11 @@ AnalyticalConfig make_config(const std::optional<std::string>& mode, const py::o
   return load_analytical_config(path, m);
 }
 
+AnalyticalConfig with_no_return(AnalyticalConfig c, NoReturn rule) {
+  c.no_return = rule;
+  return c;
+}
+
 py::dict cluster_dict(const ClusterReport& c) {
   py::dict d;
   d["size"] = c.size;
@@ -46,8 +51,8 @@ py::dict cluster_dict(const ClusterReport& c) {
 
 class PyAnalyticalSegmenter {
  public:
-  PyAnalyticalSegmenter(const std::optional<std::string>& mode, const py::object& config)
-      : segmenter_(make_config(mode, config)) {}
+  PyAnalyticalSegmenter(const std::optional<std::string>& mode, const py::object& config, const std::string& no_return)
+      : segmenter_(with_no_return(make_config(mode, config), parse_no_return(no_return))) {}
 
   py::array_t<std::uint8_t> segment(const py::handle& points) {
     const PointsInput in = points_input(points, "points");
@@ -118,9 +123,11 @@ grid + RANSAC plane, region growing with eigen tests, density filter) and the im
 mode: one of analytical_modes() (default: the config's own mode, else "improved").
 config: None, a YAML file path or a dict of keys as in configs/analytical/default.yaml; with a
 mode, the mode's preset is the base and the config's keys override it (the CLI's --mode --config).
+no_return: which points are no returns (background): "auto" (NaN, and points at exactly the
+origin: the default), "nan" (NaN only) or "zero" (as auto for plain points; the CLI's --no-return).
 Raises ValueError naming the key for an unknown mode, key or a nonsense value.)doc")
-      .def(py::init<const std::optional<std::string>&, const py::object&>(), py::arg("mode") = py::none(),
-           py::arg("config") = py::none())
+      .def(py::init<const std::optional<std::string>&, const py::object&, const std::string&>(),
+           py::arg("mode") = py::none(), py::arg("config") = py::none(), py::arg("no_return") = "auto")
       .def("segment", &PyAnalyticalSegmenter::segment, py::arg("points"),
            R"doc(Segments one cloud: points is an (N, 3) or (H, W, 3) float32/float64 array (NaN = no return;
 (H, W, 3) with H > 1 is an organized scan and uses range-image neighbourhoods, as the CLI does for

@@ -9,6 +9,7 @@
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "trussseg/core/error.hpp"
+#include "trussseg/core/no_return.hpp"
 #include "trussseg/plugin/learn_plugin.hpp"
 
 namespace trussseg::python {
@@ -27,7 +28,8 @@ std::filesystem::path plugin_file() {
 class PyLearnedSegmenter {
  public:
   PyLearnedSegmenter(const std::filesystem::path& model_dir, const std::string& threshold, const std::string& device,
-                     int points, int votes) {
+                     int points, int votes, const std::string& no_return)
+      : no_return_(parse_no_return(no_return)) {
     plugin::LearnedOptions o;
     o.model_dir = model_dir.string();
     o.threshold = threshold;
@@ -46,7 +48,9 @@ class PyLearnedSegmenter {
     {
       py::gil_scoped_release release;
       // The plugin's interface takes a cloud: one copy of the points into its x y z fields.
-      const PointCloud cloud = make_xyz_cloud(in.points, in.height > 1 ? std::uint32_t(in.width) : 0,
+      std::vector<Eigen::Vector3f> points(in.points.begin(), in.points.end());
+      mark_no_returns(points, no_return_);
+      const PointCloud cloud = make_xyz_cloud(points, in.height > 1 ? std::uint32_t(in.width) : 0,
                                               in.height > 1 ? std::uint32_t(in.height) : 1);
       // One scan at a time per model (the CLI never runs one model from two threads); taken
       // without the GIL, so a thread waiting here never blocks one that holds the lock.
@@ -60,6 +64,7 @@ class PyLearnedSegmenter {
   py::object last_score() const { return last_score_; }
 
  private:
+  NoReturn no_return_;
   plugin::CloudSegmenter segment_;
   std::mutex mutex_;
   py::object last_score_ = py::none();
@@ -74,10 +79,11 @@ learned` (libtorch is loaded on first use only).
 
 threshold: "pr", "roc" (the model's chosen thresholds) or a number in [0, 1]; device: "cpu" or
 "cuda[:N]"; points: samples per scan (0 = the model's own); votes: passes averaged per scan (0 =
-the model's own). Raises ValueError for a bad model directory or option, or when this build has no
+the model's own); no_return: as for AnalyticalSegmenter. Raises ValueError for a bad model directory or option, or when this build has no
 libtorch.)doc")
-      .def(py::init<const std::filesystem::path&, const std::string&, const std::string&, int, int>(), py::arg("model_dir"),
-           py::arg("threshold") = "pr", py::arg("device") = "cpu", py::arg("points") = 0, py::arg("votes") = 0)
+      .def(py::init<const std::filesystem::path&, const std::string&, const std::string&, int, int, const std::string&>(),
+           py::arg("model_dir"), py::arg("threshold") = "pr", py::arg("device") = "cpu", py::arg("points") = 0,
+           py::arg("votes") = 0, py::arg("no_return") = "auto")
       .def("segment", &PyLearnedSegmenter::segment, py::arg("points"),
            R"doc(Segments one cloud given as for AnalyticalSegmenter.segment; returns the uint8 mask of shape
 (N,) or (H, W). The scores are in last_score. The GIL is released while the model runs.)doc")

@@ -58,7 +58,8 @@ def analytical_modes() -> list[str]:
 class AnalyticalSegmenter:
     """The analytical method; mode None = the config's mode, else "improved"."""
     def __init__(self, mode: Optional[str] = None,
-                 config: Union[None, str, PathLike[str], Mapping[str, Any]] = None) -> None: ...
+                 config: Union[None, str, PathLike[str], Mapping[str, Any]] = None,
+                 no_return: str = "auto") -> None: ...
     def segment(self, points: Points) -> npt.NDArray[np.uint8]:
         """uint8 mask of shape (N,) or (H, W); the GIL is released meanwhile."""
     @property
@@ -71,7 +72,7 @@ class AnalyticalSegmenter:
 class LearnedSegmenter:
     """A trained model directory, run through the CLI's learned-methods plugin."""
     def __init__(self, model_dir: str, threshold: str = "pr", device: str = "cpu", points: int = 0,
-                 votes: int = 0) -> None: ...
+                 votes: int = 0, no_return: str = "auto") -> None: ...
     def segment(self, points: Points) -> npt.NDArray[np.uint8]:
         """uint8 mask of shape (N,) or (H, W); the GIL is released meanwhile."""
     @property

@@ -17,6 +17,11 @@ mode: ""
 # absolute one, e.g. $(find ...) in a launch file.
 config: ""
 
+# Which points are no returns (background), for either method: auto (NaN, and points at exactly
+# the origin, as Ouster's older driver sends them), nan (NaN only) or zero (auto's, and points
+# whose range field is 0).
+no_return: auto
+
 # Learned method only: model directory (e.g. models/pointnet2-vnc), decision threshold (pr, roc or
 # a value in [0, 1]), device (cpu or cuda[:N]), samples and passes per scan (0: the model's own).
 model: ""

@@ -2,7 +2,8 @@
 
 1. A rospy publisher sends simulated scans (organized float32 x y z label; the same scan in a
    shuffled layout with padding between fields and at the end of each row; an unorganized scan
-   with float64 coordinates); for each, ~segmented must carry the input's header, width, height
+   with float64 coordinates; the first scan in os_cloud_node's 48-byte Ouster layout with its no
+   returns sent as x = y = z = 0, range 0, which must be decided as the NaN scan); for each, ~segmented must carry the input's header, width, height
    and every input field's values unchanged, and a `pred` equal, point for point, to what
    `trussseg segment` wrote for the same PCD file; ~structure must hold exactly the pred = 1 points.
 2. Malformed clouds (no x field, a point_step shorter than the fields, data shorter than
@@ -30,6 +31,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import harness  # noqa: E402
+import ouster  # noqa: E402  (tests/cli/lib, on the path harness set)
 from harness import check, run  # noqa: E402
 
 build = os.path.abspath(sys.argv[1])
@@ -84,6 +86,7 @@ with tempfile.TemporaryDirectory() as scratch:
                                               (["_mode:=nope"], "unknown analytical mode 'nope'"),
                                               (["_points:=abc"], "~points: must be an integer, got a string"),
                                               (["_input:=5"], "~input: must be a string, got an integer"),
+                                              (["_no_return:=maybe"], "'maybe' is not auto, nan or zero"),
                                               (["_threshold:=true"], "~threshold: must be a string or a number, got a boolean"),
                                               ([*learned, "_threshold:=7"], "~threshold: '7' is not pr, roc or a number"),
                                               ([*learned, "_threshold:=0.5", "_votes:=2000"],
@@ -165,7 +168,10 @@ with tempfile.TemporaryDirectory() as scratch:
         valid = [(0, harness.make_cloud(scans[0], f32, stamp=rospy.Time(next(stamp))), "organized float32"),
                  (1, harness.make_cloud(scans[1], shuffled, row_padding=12, stamp=rospy.Time(next(stamp))),
                   "organized, shuffled padded layout"),
-                 (2, harness.make_cloud(scans[2], f64, stamp=rospy.Time(next(stamp))), "unorganized float64")]
+                 (2, harness.make_cloud(scans[2], f64, stamp=rospy.Time(next(stamp))), "unorganized float64"),
+                 (0, harness.make_cloud(ouster.from_scan(scans[0], "zero"), ouster.LAYOUT + [("", None, ouster.POINT_STEP)],
+                                        stamp=rospy.Time(next(stamp))), "Ouster layout, zeros for no returns")]
+        check((ouster.from_scan(scans[0], "zero")["range"] == 0).sum() > 1000, "the Ouster scan has no returns")
         for i, msg, what in valid:
             check_answer(i, msg, *send_and_receive(msg, what), what)
 

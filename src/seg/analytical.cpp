@@ -514,6 +514,14 @@ AnalyticalResult AnalyticalSegmenter::segment(std::span<const Eigen::Vector3f> p
   constexpr std::size_t kMaxPoints = std::size_t(std::numeric_limits<std::int32_t>::max());
   if (points.size() > kMaxPoints)
     throw InputError("analytical: " + std::to_string(points.size()) + " points, more than the 2^31 - 1 it can index");
+  // No returns sent as (0, 0, 0) become NaN, the one convention of every stage; a copy only for a
+  // cloud that has some (core/no_return.hpp).
+  std::vector<Eigen::Vector3f> marked;
+  if (count_no_returns(points, config_.no_return) > 0) {
+    marked.assign(points.begin(), points.end());
+    mark_no_returns(marked, config_.no_return);
+    points = marked;
+  }
   require_coordinates_in_range(points);
   // An organized layout has width * height = size <= 2^31 - 1 and height >= 2, so both fit an int
   // (and the padded range image too); any other layout is unorganized.

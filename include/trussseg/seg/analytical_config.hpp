@@ -11,6 +11,7 @@
 #include <variant>
 #include <vector>
 
+#include "trussseg/core/no_return.hpp"
 #include "trussseg/seg/cluster_checks.hpp"
 #include "trussseg/seg/density_filter.hpp"
 #include "trussseg/seg/mixed_pixels.hpp"
@@ -43,6 +44,11 @@ struct AnalyticalConfig {
   /// fields below, so changing `mode` alone changes nothing; to switch presets, start from
   /// analytical_config_for_mode(mode) (or a YAML `mode:` key, which does that).
   AnalyticalMode mode = AnalyticalMode::Improved;
+
+  /// Which points are no returns (core/no_return.hpp): they take part in no stage and end as
+  /// background. A sensor convention, not a tunable: set by the front end's option (--no-return,
+  /// ~no_return, no_return=), not a YAML key. Auto: NaN, and points at exactly the origin.
+  NoReturn no_return = NoReturn::Auto;
 
   // ---- stages
   bool coarse = true;   ///< voxel grid + RANSAC support plane; points off the plane are structure
