@@ -111,6 +111,17 @@ function(trussseg_link_closure target out)
   endwhile()
   set(${out} ${seen} PARENT_SCOPE)
 endfunction()
+# Fails the configure when `target`'s link closure holds one of the libraries after it: what a
+# front end must not load to segment (the simulator, the renderer, the command-line parser).
+set(TRUSSSEG_NOT_FOR_SEGMENTING trussseg_sim trussseg_eval embree CLI11::CLI11 trussseg_all trussseg_methods)
+function(trussseg_forbid_links target)
+  trussseg_link_closure(${target} closure)
+  foreach(forbidden ${ARGN})
+    if(forbidden IN_LIST closure)
+      message(FATAL_ERROR "${target} links ${forbidden}: segmenting needs no simulator, renderer or CLI")
+    endif()
+  endforeach()
+endfunction()
 trussseg_link_closure(trussseg_core TRUSSSEG_CORE_CLOSURE)
 foreach(forbidden yaml-cpp nlohmann_json::nlohmann_json PNG::PNG embree ${LZF_LIBRARY} trussseg_io trussseg_config
         trussseg_sim trussseg_eval)
@@ -164,13 +175,20 @@ endif()
 # its build put the plugin.
 add_library(trussseg_plugin_loader STATIC src/plugin/learn_plugin.cpp)
 target_link_libraries(trussseg_plugin_loader PUBLIC trussseg_core ${CMAKE_DL_LIBS})
-# Choosing a method from options (make_segmenter) and where the CLI's plugin lies: a library of their own,
-# shared by the CLI and the ROS node, so that both build the same segmenter from the same settings.
+# One segmenter from one MethodSpec (src/method, trussseg::method): what every front end (the CLI,
+# the ROS node, the bag tool, the Python module) links to segment. Core, config and the plugin's
+# loader only: no simulator, renderer or command-line parser (checked below).
+file(GLOB TRUSSSEG_METHOD_LIB_SOURCES CONFIGURE_DEPENDS src/method/*.cpp)
+add_library(trussseg_method STATIC ${TRUSSSEG_METHOD_LIB_SOURCES})
+add_library(trussseg::method ALIAS trussseg_method)
+target_link_libraries(trussseg_method PUBLIC trussseg_core trussseg_plugin_loader PRIVATE trussseg_config)
+trussseg_forbid_links(trussseg_method ${TRUSSSEG_NOT_FOR_SEGMENTING})
+# The CLI's method options (methods.cpp: CLI11 flags into a MethodSpec) and where its plugin lies.
 set(TRUSSSEG_METHOD_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/apps/trussseg/methods.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/apps/trussseg/learn_plugin.cpp)
 add_library(trussseg_methods STATIC ${TRUSSSEG_METHOD_SOURCES})
-target_link_libraries(trussseg_methods PUBLIC trussseg_all trussseg_plugin_loader yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11)
-target_include_directories(trussseg_methods PUBLIC apps/trussseg)
+target_link_libraries(trussseg_methods PUBLIC trussseg_all trussseg_method yaml-cpp nlohmann_json::nlohmann_json CLI11::CLI11)
+target_include_directories(trussseg_methods PUBLIC apps/trussseg apps/common)
 file(GLOB TRUSSSEG_APP_SOURCES CONFIGURE_DEPENDS apps/trussseg/*.cpp)
 list(REMOVE_ITEM TRUSSSEG_APP_SOURCES ${TRUSSSEG_METHOD_SOURCES})
 # The learned methods (segment/evaluate --method learned, train) are a plugin that `trussseg` loads
@@ -189,7 +207,7 @@ if(TRUSSSEG_HAVE_TORCH)
   target_link_options(trussseg_learn_plugin PRIVATE LINKER:--exclude-libs,ALL LINKER:--no-undefined)
   set_target_properties(trussseg_learn_plugin PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}
     CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-  target_compile_definitions(trussseg_methods PRIVATE TRUSSSEG_LEARN_PLUGIN_FILE="$<TARGET_FILE_NAME:trussseg_learn_plugin>")
+  target_compile_definitions(trussseg_method PRIVATE TRUSSSEG_LEARN_PLUGIN_FILE="$<TARGET_FILE_NAME:trussseg_learn_plugin>")
   add_dependencies(trussseg trussseg_learn_plugin)  # building the CLI builds its plugin
 endif()
 

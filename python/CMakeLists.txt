@@ -12,15 +12,23 @@ find_package(pybind11 2.6 CONFIG REQUIRED)
 
 set(TRUSSSEG_PY_PACKAGE_DIR ${CMAKE_BINARY_DIR}/python/trussseg)
 file(GLOB TRUSSSEG_PY_SOURCES CONFIGURE_DEPENDS src/*.cpp)
+set(TRUSSSEG_PY_SIM_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/sim.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/sim_module.cpp)
+list(REMOVE_ITEM TRUSSSEG_PY_SOURCES ${TRUSSSEG_PY_SIM_SOURCES})
 # NO_EXTRAS: no LTO (it would only lengthen the link of a layer that forwards calls).
 pybind11_add_module(trussseg_python MODULE NO_EXTRAS ${TRUSSSEG_PY_SOURCES})
 set_target_properties(trussseg_python PROPERTIES OUTPUT_NAME _trussseg
   LIBRARY_OUTPUT_DIRECTORY ${TRUSSSEG_PY_PACKAGE_DIR})
-# The segmenter (core), files (io), configs (config), the simulator (sim) and metrics: every room
-# the module exposes, and the plugin's loader for the learned methods.
-target_link_libraries(trussseg_python PRIVATE trussseg_all trussseg_plugin_loader)
-# The static libraries go into a shared object.
-set_target_properties(${TRUSSSEG_ROOMS} trussseg_plugin_loader PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The segmenters through the method library (core, config, the plugin's loader), PCD files (io) and
+# metrics (core): no simulator, renderer or command-line parser; only what it uses is linked.
+target_link_libraries(trussseg_python PRIVATE trussseg_method trussseg_io trussseg_config)
+target_link_options(trussseg_python PRIVATE LINKER:--as-needed)
+trussseg_forbid_links(trussseg_python ${TRUSSSEG_NOT_FOR_SEGMENTING})
+# The simulator (Embree) in a module of its own, trussseg._sim, imported on first use.
+pybind11_add_module(trussseg_python_sim MODULE NO_EXTRAS ${TRUSSSEG_PY_SIM_SOURCES} src/arrays.cpp)
+set_target_properties(trussseg_python_sim PROPERTIES OUTPUT_NAME _sim LIBRARY_OUTPUT_DIRECTORY ${TRUSSSEG_PY_PACKAGE_DIR})
+target_link_libraries(trussseg_python_sim PRIVATE trussseg_sim)
+# The static libraries go into shared objects.
+set_target_properties(${TRUSSSEG_ROOMS} trussseg_plugin_loader trussseg_method PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(NOT TRUSSSEG_HAVE_TORCH)  # with torch the top level already set it
   foreach(room ${TRUSSSEG_ROOMS})
     target_compile_options(${room} PRIVATE -fno-semantic-interposition)

@@ -39,16 +39,21 @@ endif()
 
 if(TRUSSSEG_HAVE_ROS)
   add_library(trussseg_ros STATIC cloud_conversion.cpp)
-  target_link_libraries(trussseg_ros PUBLIC trussseg_all PkgConfig::TRUSSSEG_ROSCPP)
+  target_link_libraries(trussseg_ros PUBLIC trussseg_core PkgConfig::TRUSSSEG_ROSCPP)
   target_include_directories(trussseg_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   # ROS_DEBUG & co. log under ros.trussseg (rosconsole's name for this "package").
   target_compile_definitions(trussseg_ros PUBLIC ROS_PACKAGE_NAME="trussseg")
 
   add_executable(trussseg_node trussseg_node.cpp)
-  target_link_libraries(trussseg_node PRIVATE trussseg_ros trussseg_methods)
-  add_executable(trussseg_bag trussseg_bag.cpp)
+  # The method library and the cloud checks (io): no simulator, renderer or command-line parser.
+  target_link_libraries(trussseg_node PRIVATE trussseg_ros trussseg_method trussseg_io)
+  target_link_options(trussseg_node PRIVATE LINKER:--as-needed)
+  trussseg_forbid_links(trussseg_node ${TRUSSSEG_NOT_FOR_SEGMENTING})
+  # A command-line program (apps/trussseg_bag) with the CLI's conventions (apps/common) and rosbag.
+  add_executable(trussseg_bag ${PROJECT_SOURCE_DIR}/apps/trussseg_bag/trussseg_bag.cpp)
   target_include_directories(trussseg_bag SYSTEM PRIVATE ${TRUSSSEG_ROSBAG_INCLUDE_DIRS})
-  target_link_libraries(trussseg_bag PRIVATE trussseg_ros trussseg_methods ${TRUSSSEG_ROSBAG_LIBRARY}
+  target_include_directories(trussseg_bag PRIVATE ${PROJECT_SOURCE_DIR}/apps/common)
+  target_link_libraries(trussseg_bag PRIVATE trussseg_ros trussseg_all CLI11::CLI11 ${TRUSSSEG_ROSBAG_LIBRARY}
     ${TRUSSSEG_CLASS_LOADER_LIBRARY} ${TRUSSSEG_CONSOLE_BRIDGE_LIBRARY})
   # Next to `trussseg`, so that the learned methods find the same plugin.
   set_target_properties(trussseg_node trussseg_bag PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
@@ -73,9 +78,9 @@ if(TRUSSSEG_HAVE_ROS)
 
   if(TRUSSSEG_BUILD_BENCH)
     add_executable(bench_node_overhead bench_node_overhead.cpp)
-    target_link_libraries(bench_node_overhead PRIVATE trussseg_ros trussseg_methods)
+    target_link_libraries(bench_node_overhead PRIVATE trussseg_ros trussseg_method trussseg_all)
     add_executable(bench_node_client bench_node_client.cpp)  # the client of bench_node.py
-    target_link_libraries(bench_node_client PRIVATE trussseg_ros)
+    target_link_libraries(bench_node_client PRIVATE trussseg_ros trussseg_all)
     set_target_properties(bench_node_overhead bench_node_client PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bench)
   endif()
 endif()

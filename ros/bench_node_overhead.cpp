@@ -6,7 +6,7 @@
 // Per cloud of DIR (labelled PCD scans, e.g. `trussseg simulate` output):
 //   deserialize  the input message from its wire bytes (roscpp does this before the callback)
 //   read         xyz_from_ros + the CLI's point checks
-//   segment      the library: the analytical segmenter built by cli::make_segmenter (as the node)
+//   segment      the library: the analytical segmenter built by method::make_segmenter (as the node)
 //   outputs      with_pred + select_points (views of the input: layouts only)
 //   serialize    both outputs to wire bytes, as roscpp's publish() does (the points are copied here)
 // overhead = deserialize + read + outputs + serialize; "~segmented only" leaves out ~structure's
@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "cloud_conversion.hpp"
-#include "methods.hpp"
+#include "trussseg/method/make_segmenter.hpp"
 #include "trussseg/core/allocator.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/eval/report.hpp"
@@ -61,11 +61,11 @@ int main(int argc, char** argv) try {
   std::string dir;
   int repeat = 3;
   bool ouster = false;
-  trussseg::cli::MethodOptions method;
+  trussseg::method::MethodSpec method;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--repeat" && i + 1 < argc) repeat = std::stoi(argv[++i]);
-    else if (a == "--mode" && i + 1 < argc) method.mode = argv[++i];
+    else if (a == "--mode" && i + 1 < argc) method.analytical.mode = argv[++i];
     else if (a == "--ouster") ouster = true;
     else if (dir.empty() && a[0] != '-') dir = a;
     else {
@@ -77,7 +77,7 @@ int main(int argc, char** argv) try {
     std::fprintf(stderr, "usage: bench_node_overhead DIR [--repeat R] [--ouster] [--mode M]\n");
     return 2;
   }
-  const auto segment = trussseg::cli::make_segmenter(method);
+  const auto segment = trussseg::method::make_segmenter(method, {"--", true});
   std::vector<std::vector<std::uint8_t>> wire;  // the input clouds as they arrive on the socket
   for (const auto& f : trussseg::list_pcd_files(dir)) {
     auto msg = trussseg::ros_adapter::to_ros(trussseg::read_pcd(f), "os1_lidar");
@@ -117,7 +117,7 @@ int main(int argc, char** argv) try {
   }
   const std::size_t n = t_seg.size();
   std::printf("bench_node_overhead: %zu clouds x %d repeats from %s, %u-byte points, mode %s\n", wire.size(), repeat,
-              dir.c_str(), ouster ? 48u : 16u, method.mode.empty() ? "improved" : method.mode.c_str());
+              dir.c_str(), ouster ? 48u : 16u, method.analytical.mode.empty() ? "improved" : method.analytical.mode.c_str());
   std::printf("  input %.2f MB per cloud, outputs %.2f MB per cloud\n", double(wire.empty() ? 0 : wire[0].size()) / 1e6,
               double(bytes_out) / double(n ? n : 1) / 1e6);
   std::printf("  %-26s %8s %8s %8s\n", "stage (ms)", "mean", "median", "p95");

@@ -1,6 +1,6 @@
 #pragma once
 // sensor_msgs/PointCloud2 <-> trussseg::PointCloud, for the ROS node and the bag writer. Only
-// conversion lives here; segmentation is the core library's (through cli::make_segmenter).
+// conversion lives here; segmentation is the method library's (method::make_segmenter).
 //
 // A PointCloud2 is point-major (each point's fields side by side, point_step bytes apart, rows
 // row_step bytes apart); a trussseg::PointCloud is field-major. Reading copies x, y and z alone

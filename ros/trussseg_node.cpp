@@ -14,9 +14,9 @@
 //   ~segmented  the input cloud with a `pred` UINT8 field (1 = structure): same header and layout
 //   ~structure  the structure points only (every input field), unorganized
 //
-// The method is built by the same code as the CLI's (cli::make_segmenter), so the node and
-// `trussseg segment` give the same decisions for the same settings; the learned methods load the
-// same plugin, found next to this executable.
+// The parameters become a method::MethodSpec, built by the method library as the CLI's options are
+// (method::make_segmenter), so the node and `trussseg segment` give the same decisions for the same
+// settings; the learned methods load the same plugin, found next to this executable.
 //
 // Dropped-message policy: the subscription's queue holds one cloud, and a cloud that arrives while
 // one is being segmented replaces the queued one, so the node always works on the newest cloud and
@@ -30,11 +30,11 @@
 #include <string>
 
 #include "cloud_conversion.hpp"
-#include "methods.hpp"
 #include "trussseg/core/allocator.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/core/shortest_text.hpp"
 #include "trussseg/io/cloud_checks.hpp"
+#include "trussseg/method/make_segmenter.hpp"
 
 namespace {
 
@@ -72,28 +72,37 @@ void read_param(const ros::NodeHandle& pnh, const std::string& name, int& value)
   value = static_cast<int&>(v);
 }
 
-trussseg::cli::MethodOptions read_method_options(const ros::NodeHandle& pnh) {
-  trussseg::cli::MethodOptions o;
-  read_param(pnh, "method", o.method);
-  read_param(pnh, "mode", o.mode);
-  read_param(pnh, "config", o.config);
-  read_param(pnh, "no_return", o.no_return);
-  read_param(pnh, "model", o.learned.model_dir);
-  read_param(pnh, "threshold", o.learned.threshold, true);
-  read_param(pnh, "device", o.learned.device);
-  read_param(pnh, "points", o.learned.points);
-  read_param(pnh, "votes", o.learned.votes);
-  if (o.method != "analytical" && o.method != "learned")
-    throw trussseg::InputError("~method: '" + o.method + "' is not analytical or learned");
-  if (o.learned.points < 0) throw trussseg::InputError("~points: must be >= 0");
-  if (o.learned.votes < 0) throw trussseg::InputError("~votes: must be >= 0");
-  return o;
+// How the node spells the method spec's fields in messages: its private parameters.
+const trussseg::method::FieldNames kParamNames{"~"};
+
+// The node's parameters as the method library's spec; the library checks how they go together.
+trussseg::method::MethodSpec read_method_spec(const ros::NodeHandle& pnh) {
+  trussseg::method::MethodSpec s;
+  std::string method = "analytical", no_return = "auto";
+  read_param(pnh, "method", method);
+  read_param(pnh, "mode", s.analytical.mode);
+  read_param(pnh, "config", s.analytical.config);
+  read_param(pnh, "no_return", no_return);
+  read_param(pnh, "model", s.learned.model_dir);
+  read_param(pnh, "threshold", s.learned.threshold, true);
+  read_param(pnh, "device", s.learned.device);
+  read_param(pnh, "points", s.learned.points);
+  read_param(pnh, "votes", s.learned.votes);
+  try {
+    s.method = trussseg::method::parse_method(method);
+    s.no_return = trussseg::parse_no_return(no_return);
+  } catch (const trussseg::InputError& e) {
+    throw trussseg::InputError(trussseg::method::spelled(e.what(), kParamNames));
+  }
+  if (s.learned.points < 0) throw trussseg::InputError("~points: must be >= 0");
+  if (s.learned.votes < 0) throw trussseg::InputError("~votes: must be >= 0");
+  return s;
 }
 
 class SegmentationNode {
  public:
   SegmentationNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& input,
-                   trussseg::cli::CloudSegmenter segmenter, bool with_range)
+                   trussseg::method::CloudSegmenter segmenter, bool with_range)
       : segmenter_(std::move(segmenter)), with_range_(with_range) {
     segmented_ = pnh.advertise<trussseg::ros_adapter::Cloud2>("segmented", 1);
     structure_ = pnh.advertise<trussseg::ros_adapter::Cloud2>("structure", 1);
@@ -111,7 +120,7 @@ class SegmentationNode {
       trussseg::PointCloud cloud = trussseg::ros_adapter::xyz_from_ros(*msg, with_range_);
       trussseg::require_valid_points(cloud, "cloud");
       const auto converted = Clock::now();
-      const trussseg::cli::CloudDecision decision = segmenter_(cloud);
+      const trussseg::method::CloudDecision decision = segmenter_(cloud);
       const double segment_ms = ms_since(converted);
       const auto published = Clock::now();
       // Subscribers of ~structure alone do not pay for ~segmented's copy, and vice versa.
@@ -131,7 +140,7 @@ class SegmentationNode {
     }
   }
 
-  trussseg::cli::CloudSegmenter segmenter_;
+  trussseg::method::CloudSegmenter segmenter_;
   bool with_range_;  ///< read the range field too (~no_return zero)
   ros::Publisher segmented_, structure_;
   ros::Subscriber input_;
@@ -144,24 +153,16 @@ int main(int argc, char** argv) {
   trussseg::retain_freed_memory();
   ros::init(argc, argv, "trussseg");
   ros::NodeHandle nh, pnh("~");
-  trussseg::cli::CloudSegmenter segmenter;
+  trussseg::method::CloudSegmenter segmenter;
   std::string input = "/os1_cloud_node/points";
   bool with_range = false;
   try {
     read_param(pnh, "input", input);
-    const trussseg::cli::MethodOptions options = read_method_options(pnh);
-    with_range = options.no_return == "zero";
-    segmenter = trussseg::cli::make_segmenter(options);
+    const trussseg::method::MethodSpec spec = read_method_spec(pnh);
+    with_range = spec.no_return == trussseg::NoReturn::Zero;
+    segmenter = trussseg::method::make_segmenter(spec, kParamNames);
   } catch (const trussseg::InputError& e) {
-    // make_segmenter speaks of the CLI's options (--model, --method learned); here they are the
-    // node's parameters of the same names.
-    std::string message;
-    for (const char* c = e.what(); *c; ++c) {
-      const bool option = c[0] == '-' && c[1] == '-';
-      message += option ? '~' : *c;
-      c += option;
-    }
-    ROS_FATAL("trussseg_node: %s", message.c_str());
+    ROS_FATAL("trussseg_node: %s", e.what());
     return 2;
   } catch (const std::exception& e) {
     ROS_FATAL("trussseg_node: internal error: %s", e.what());

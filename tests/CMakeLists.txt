@@ -4,7 +4,7 @@ include(GoogleTest)
 # Core tests: everything but the learned methods. CI also runs these under the sanitizers.
 file(GLOB TRUSSSEG_CORE_TESTS CONFIGURE_DEPENDS core/*.cpp)
 add_executable(trussseg_tests ${TRUSSSEG_CORE_TESTS})
-target_link_libraries(trussseg_tests PRIVATE trussseg_all nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
+target_link_libraries(trussseg_tests PRIVATE trussseg_all trussseg_method nlohmann_json::nlohmann_json GTest::gtest GTest::gtest_main)
 target_compile_definitions(trussseg_tests PRIVATE
   TRUSSSEG_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TRUSSSEG_BINARY_DIR="${PROJECT_BINARY_DIR}")
 gtest_discover_tests(trussseg_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
@@ -68,3 +68,7 @@ file(GLOB TRUSSSEG_SDF_TESTS CONFIGURE_DEPENDS sdf/*.cpp)
 add_executable(trussseg_sdf_tests ${TRUSSSEG_SDF_TESTS})
 target_link_libraries(trussseg_sdf_tests PRIVATE trussseg_all sdformat12::sdformat12 GTest::gtest GTest::gtest_main)
 gtest_discover_tests(trussseg_sdf_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)
+
+# No front end reaches into the CLI: no file outside apps/ includes one of its headers.
+add_test(NAME core.no_cli_includes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layout/no_cli_includes.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(core.no_cli_includes PROPERTIES LABELS core)

@@ -4,11 +4,7 @@
 // line on stderr and exit code 2.
 #include <CLI/CLI.hpp>
 
-#include <string>
-#include <utility>
-#include <vector>
-
-#include "trussseg/core/error.hpp"
+#include "cli_options.hpp"
 
 namespace trussseg::cli {
 
@@ -21,74 +17,5 @@ void add_evaluate_command(CLI::App& app);  // cmd_evaluate.cpp
 void add_tune_command(CLI::App& app);      // cmd_tune.cpp
 void add_train_command(CLI::App& app);     // cmd_train.cpp
 void add_verify_command(CLI::App& app);    // cmd_verify.cpp
-
-/// `-o,--out`: the one name of every output of every subcommand and tool. `old_name` (e.g.
-/// "--output"), when given, is the option's former spelling: still accepted for one release, but
-/// hidden from --help; it fills the same value and counts as `-o,--out` for required().
-inline CLI::Option* add_out_option(CLI::App& cmd, std::string& out, const std::string& help,
-                                   const std::string& old_name = "") {
-  CLI::Option* opt = cmd.add_option("-o,--out", out, help);
-  if (!old_name.empty()) {
-    // Runs after -o's own callback (options are processed in the order they were added), so it
-    // adds its value to -o as well: a required -o is then satisfied by the old spelling.
-    cmd.add_option(old_name,
-                   [&out, opt](const CLI::results_t& r) {
-                     out = r.back();
-                     opt->add_result(r.back());
-                     return true;
-                   })
-        ->type_name("TEXT")
-        ->group("");
-  }
-  return opt;
-}
-
-/// `-o,--out FILE...` of a subcommand with several kinds of output, told apart by the file's
-/// extension: `routes` maps each extension (".json") to the value it fills. The former per-kind
-/// options (`--json FILE`) fill the same values and stay accepted, hidden from --help, for one
-/// release. An unknown extension, or two files of one kind, is an InputError naming the file.
-inline void route_outputs(const std::vector<std::string>& outs,
-                          const std::vector<std::pair<std::string, std::string*>>& routes) {
-  std::string known;
-  for (const auto& r : routes) known += (known.empty() ? "" : ", ") + r.first;
-  for (const auto& out : outs) {
-    std::string* target = nullptr;
-    for (const auto& [ext, value] : routes)
-      if (out.size() > ext.size() && out.compare(out.size() - ext.size(), ext.size(), ext) == 0) target = value;
-    if (!target)
-      throw trussseg::InputError("-o " + out + ": unknown kind of output (the name must end in " + known + ")");
-    if (!target->empty())
-      throw trussseg::InputError("-o " + out + ": a second output of this kind (also " + *target + ")");
-    *target = out;
-  }
-}
-
-/// "a, b, c": for help texts that list presets, so they never go stale.
-inline std::string join_names(const std::vector<std::string>& names) {
-  std::string out;
-  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out;
-}
-
-/// CLI11 converts "-1" for an unsigned option by wrapping it (--seed -1 became 2^64 - 1): every
-/// unsigned option of `app` and of its subcommands refuses a sign. Signed and bounded options check
-/// their own ranges.
-inline void refuse_signed_unsigned(CLI::App& app) {
-  for (auto* opt : app.get_options())
-    if (opt->get_type_name() == "UINT")
-      opt->check(CLI::Validator(
-          [](std::string& v) {
-            return v.find_first_not_of("0123456789") == std::string::npos && !v.empty()
-                       ? std::string()
-                       : std::string("must be a non-negative integer, got '" + v + "'");
-          },
-          "UINT"));
-  for (auto* sub : app.get_subcommands({})) refuse_signed_unsigned(*sub);
-}
-
-/// --jobs of the simulating tools: 0 (all cores) to 4096 threads.
-inline void require_jobs(int jobs) {
-  if (jobs < 0 || jobs > 4096) throw InputError("--jobs: must be in [0, 4096]");
-}
 
 }  // namespace trussseg::cli

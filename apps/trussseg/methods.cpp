@@ -3,12 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 
-#include "learn_plugin.hpp"
-#include "trussseg/config/analytical_config_yaml.hpp"
 #include "trussseg/core/error.hpp"
-#include "trussseg/core/no_return.hpp"
-#include "trussseg/io/read_file.hpp"
-#include "trussseg/seg/analytical.hpp"
 
 namespace trussseg::cli {
 
@@ -40,69 +35,21 @@ void add_method_options(CLI::App& cmd, MethodOptions& o) {
       ->capture_default_str();
 }
 
-namespace {
-
-// The cloud's positions, its no returns set to NaN (its range field read under NoReturn::Zero);
-// `marked` counts the points the rule set.
-std::vector<Eigen::Vector3f> positions_of(const PointCloud& cloud, NoReturn rule, std::size_t* marked = nullptr) {
-  std::vector<Eigen::Vector3f> points = cloud.positions();
-  const Field* range = rule == NoReturn::Zero ? cloud.find("range") : nullptr;
-  const std::vector<float> ranges = range && range->spec.count == 1 ? cloud.scalar("range") : std::vector<float>{};
-  const std::size_t n = mark_no_returns(points, rule, ranges);
-  if (marked) *marked = n;
-  return points;
-}
-
-// The learned method sees the cloud with its no returns as NaN, copied only when it has some.
-CloudSegmenter with_no_returns(CloudSegmenter learned, NoReturn rule) {
-  return [learned = std::move(learned), rule](const PointCloud& cloud) {
-    std::size_t marked = 0;
-    const std::vector<Eigen::Vector3f> points = positions_of(cloud, rule, &marked);
-    if (marked == 0) return learned(cloud);
-    PointCloud copy = cloud;
-    copy.set_positions(points);
-    return learned(copy);
-  };
-}
-
-AnalyticalConfig analytical_config(const MethodOptions& o) {
-  if (o.config.empty()) return analytical_config_for_mode(o.mode.empty() ? "improved" : o.mode);
-  // --mode with --config: the mode's preset is the base and the file's keys override it, exactly as
-  // if the file's own `mode:` key named that preset.
-  if (!o.mode.empty()) analytical_config_for_mode(o.mode);  // rejects an unknown mode before the file is read
-  return load_analytical_config(o.config, o.mode);
-}
-
-}  // namespace
-
-CloudSegmenter make_segmenter(const MethodOptions& o) {
-  if (o.learned.threshold.find(',') != std::string::npos)
-    throw InputError("--threshold: one threshold only (a comma-separated list is for evaluate)");
-  NoReturn rule;
+method::MethodSpec method_spec(const MethodOptions& o) {
+  method::MethodSpec s;
   try {
-    rule = parse_no_return(o.no_return);
-  } catch (const InputError&) {
-    throw InputError("--no-return: '" + o.no_return + "' is not auto, nan or zero");
+    s.method = method::parse_method(o.method);
+    s.no_return = parse_no_return(o.no_return);
+  } catch (const InputError& e) {
+    throw InputError(method::spelled(e.what(), kOptionNames));
   }
-  if (o.method == "learned") {
-    if (o.learned.model_dir.empty()) throw InputError("--model: required with --method learned");
-    if (!o.mode.empty() || !o.config.empty()) throw InputError("--mode/--config: only for --method analytical");
-    return with_no_returns(learn_plugin("--method learned").make_learned_segmenter(o.learned), rule);
-  }
-  if (!o.learned.model_dir.empty()) throw InputError("--model: only for --method learned");
-  if (o.learned.points != 0) throw InputError("--points: only for --method learned");
-  if (!o.learned.precision.empty()) throw InputError("--precision: only for --method learned");
-  AnalyticalConfig config = analytical_config(o);
-  config.no_return = rule;
-  auto segmenter = std::make_shared<AnalyticalSegmenter>(config);
-  return [segmenter, rule](const PointCloud& cloud) {
-    const auto points = positions_of(cloud, rule);
-    AnalyticalResult result = segmenter->segment(points, cloud.width, cloud.height);
-    CloudDecision d;
-    d.pred = std::move(result.pred);
-    return d;
-  };
+  s.analytical.mode = o.mode;
+  s.analytical.config = o.config;
+  s.learned = o.learned;
+  return s;
 }
+
+CloudSegmenter make_segmenter(const MethodOptions& o) { return method::make_segmenter(method_spec(o), kOptionNames); }
 
 std::vector<std::string> evaluate_thresholds(MethodOptions& o) {
   std::vector<std::string> names;
@@ -126,13 +73,6 @@ std::vector<std::string> evaluate_thresholds(MethodOptions& o) {
   return names;
 }
 
-std::string method_variant(const MethodOptions& o) {
-  if (o.method == "learned")
-    return "learned/" + o.learned.model_dir + (o.learned.points > 0 ? ":points=" + std::to_string(o.learned.points) : "") +
-           (o.learned.votes > 0 ? ":votes=" + std::to_string(o.learned.votes) : "") +
-           (o.learned.precision.empty() ? "" : ":precision=" + o.learned.precision);
-  if (!o.config.empty()) return "analytical/" + o.config + (o.mode.empty() ? "" : ":" + o.mode);
-  return "analytical/" + (o.mode.empty() ? std::string("improved") : o.mode);
-}
+std::string method_variant(const MethodOptions& o) { return method::method_variant(method_spec(o)); }
 
 }  // namespace trussseg::cli

@@ -1,9 +1,11 @@
 #pragma once
-// Choosing a segmentation method from command-line options, shared by segment, evaluate and tune.
+// The CLI's method options (segment, evaluate, tune), translated into a method::MethodSpec: the
+// rules about which go together are the method library's (trussseg/method/make_segmenter.hpp).
 #include <string>
 #include <vector>
 
 #include "learned_method.hpp"
+#include "trussseg/method/make_segmenter.hpp"
 
 namespace CLI {
 class App;
@@ -19,10 +21,16 @@ struct MethodOptions {
   LearnedOptions learned;
 };
 
+/// How the CLI spells the spec's fields in messages: --no-return, --model, ...
+inline const method::FieldNames kOptionNames{"--", true};
+
 /// Adds --method, --mode, --config, --no-return, --model, --threshold, --device, ... to a subcommand.
 void add_method_options(CLI::App& cmd, MethodOptions& options);
-/// Builds the segmenter once (loading configs/models); throws InputError naming the bad option.
-/// One threshold only: a list in --threshold is refused (evaluate_thresholds takes it apart first).
+/// The options as the method library's spec (InputError naming the option).
+method::MethodSpec method_spec(const MethodOptions& options);
+/// method::make_segmenter of the options: builds the segmenter once (loading configs/models);
+/// throws InputError naming the bad option. One threshold only: a list in --threshold is refused
+/// (evaluate_thresholds takes it apart first).
 CloudSegmenter make_segmenter(const MethodOptions& options);
 /// evaluate's `--threshold pr,roc,0.5`: the items in order, moving all but the first into
 /// options.learned.more_thresholds (CloudDecision::more_pred). Throws InputError for an empty or

@@ -7,30 +7,24 @@
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "trussseg/seg/analytical.hpp"
-#include "trussseg/seg/analytical_config.hpp"
 #include "trussseg/config/analytical_config_yaml.hpp"
+#include "trussseg/method/make_segmenter.hpp"
 
 namespace trussseg::python {
 namespace {
 
-/// The config the CLI's --mode / --config would give: `config` is None, a YAML file path or a dict of
-/// keys (the keys of configs/analytical/default.yaml); a `mode` replaces the config's own mode key.
-AnalyticalConfig make_config(const std::optional<std::string>& mode, const py::object& config) {
-  const std::string m = mode.value_or("");
-  if (config.is_none()) return analytical_config_for_mode(m.empty() ? "improved" : m);
-  if (!m.empty()) analytical_config_for_mode(m);  // an unknown mode fails before the config is read
-  if (py::isinstance<py::dict>(config)) {
-    // JSON is YAML: the dict goes through the same parser (and key checks) as a file.
-    const std::string text = py::str(py::module_::import("json").attr("dumps")(config));
-    return parse_analytical_config(text, "config", m);
-  }
-  const std::string path = py::str(py::module_::import("os").attr("fspath")(config));
-  return load_analytical_config(path, m);
-}
-
-AnalyticalConfig with_no_return(AnalyticalConfig c, NoReturn rule) {
-  c.no_return = rule;
-  return c;
+/// The config the CLI's --mode / --config / --no-return would give: the arguments as a
+/// method::MethodSpec, whose config is None, a YAML file path or a dict of keys (the keys of
+/// configs/analytical/default.yaml, given to the same parser as a file's).
+AnalyticalConfig make_config(const std::optional<std::string>& mode, const py::object& config, const std::string& no_return) {
+  method::MethodSpec spec;
+  spec.analytical.mode = mode.value_or("");
+  spec.no_return = parse_no_return(no_return);
+  if (py::isinstance<py::dict>(config))  // JSON is YAML
+    spec.analytical.config_text = py::str(py::module_::import("json").attr("dumps")(config));
+  else if (!config.is_none())
+    spec.analytical.config = py::str(py::module_::import("os").attr("fspath")(config));
+  return method::analytical_config(spec);
 }
 
 py::dict cluster_dict(const ClusterReport& c) {
@@ -52,7 +46,7 @@ py::dict cluster_dict(const ClusterReport& c) {
 class PyAnalyticalSegmenter {
  public:
   PyAnalyticalSegmenter(const std::optional<std::string>& mode, const py::object& config, const std::string& no_return)
-      : segmenter_(with_no_return(make_config(mode, config), parse_no_return(no_return))) {}
+      : segmenter_(make_config(mode, config, no_return)) {}
 
   py::array_t<std::uint8_t> segment(const py::handle& points) {
     const PointsInput in = points_input(points, "points");

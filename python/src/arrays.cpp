@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "bindings.hpp"
 #include "trussseg/core/coordinates.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/io/cloud_checks.hpp"
@@ -82,6 +83,16 @@ py::dict cloud_to_dict(PointCloud&& cloud) {
   out["height"] = cloud.height;
   out["viewpoint"] = py::array_t<double>(7, cloud.viewpoint.data());
   return out;
+}
+
+void register_input_error() {
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    }
+  });
 }
 
 }  // namespace trussseg::python

@@ -1,5 +1,5 @@
-// LearnedSegmenter: the learned methods through the same plugin the CLI loads
-// (include/trussseg/plugin/learn_plugin.hpp), found relative to this module's own file.
+// LearnedSegmenter: the learned methods through the method library (method::make_segmenter) and the
+// same plugin the CLI loads, found relative to this module's own file.
 #include <dlfcn.h>
 #include <pybind11/stl/filesystem.h>
 
@@ -9,8 +9,7 @@
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "trussseg/core/error.hpp"
-#include "trussseg/core/no_return.hpp"
-#include "trussseg/plugin/learn_plugin.hpp"
+#include "trussseg/method/make_segmenter.hpp"
 
 namespace trussseg::python {
 namespace {
@@ -28,29 +27,28 @@ std::filesystem::path plugin_file() {
 class PyLearnedSegmenter {
  public:
   PyLearnedSegmenter(const std::filesystem::path& model_dir, const std::string& threshold, const std::string& device,
-                     int points, int votes, const std::string& no_return)
-      : no_return_(parse_no_return(no_return)) {
-    plugin::LearnedOptions o;
-    o.model_dir = model_dir.string();
-    o.threshold = threshold;
-    o.device = device;
-    o.points = points;
-    o.votes = votes;
+                     int points, int votes, const std::string& no_return) {
+    method::MethodSpec spec;
+    spec.method = method::Method::Learned;
+    spec.learned.model_dir = model_dir.string();
+    spec.learned.threshold = threshold;
+    spec.learned.device = device;
+    spec.learned.points = points;
+    spec.learned.votes = votes;
+    spec.no_return = parse_no_return(no_return);
+    spec.plugin_file = plugin_file();
     if (points < 0) throw InputError("points: must be at least 0 (0 = the model's own)");
-    const plugin::LearnPlugin& p = plugin::load_learn_plugin("LearnedSegmenter", plugin_file());
     py::gil_scoped_release release;  // loading libtorch and the weights takes a while
-    segment_ = p.make_learned_segmenter(o);
+    segment_ = method::make_segmenter(spec);
   }
 
   py::array_t<std::uint8_t> segment(const py::handle& points) {
     const PointsInput in = points_input(points, "points");
-    plugin::CloudDecision d;
+    method::CloudDecision d;
     {
       py::gil_scoped_release release;
       // The plugin's interface takes a cloud: one copy of the points into its x y z fields.
-      std::vector<Eigen::Vector3f> points(in.points.begin(), in.points.end());
-      mark_no_returns(points, no_return_);
-      const PointCloud cloud = make_xyz_cloud(points, in.height > 1 ? std::uint32_t(in.width) : 0,
+      const PointCloud cloud = make_xyz_cloud(in.points, in.height > 1 ? std::uint32_t(in.width) : 0,
                                               in.height > 1 ? std::uint32_t(in.height) : 1);
       // One scan at a time per model (the CLI never runs one model from two threads); taken
       // without the GIL, so a thread waiting here never blocks one that holds the lock.
@@ -64,8 +62,7 @@ class PyLearnedSegmenter {
   py::object last_score() const { return last_score_; }
 
  private:
-  NoReturn no_return_;
-  plugin::CloudSegmenter segment_;
+  method::CloudSegmenter segment_;
   std::mutex mutex_;
   py::object last_score_ = py::none();
 };

@@ -13,8 +13,6 @@ from ._trussseg import (  # noqa: F401  (re-exported)
     __version__,
     analytical_modes,
     read_pcd,
-    simulate_scan,
-    truss,
 )
 from . import _trussseg
 
@@ -22,6 +20,14 @@ __all__ = [
     "AnalyticalSegmenter", "LearnedSegmenter", "analytical_modes", "metrics", "read_pcd", "simulate_scan",
     "truss", "write_pcd", "xyz",
 ]
+
+
+def __getattr__(name):
+    # The simulator is a module of its own (Embree), loaded on first use: segmenting never loads it.
+    if name in ("simulate_scan", "truss"):
+        from . import _sim
+        return getattr(_sim, name)
+    raise AttributeError(f"module 'trussseg' has no attribute '{name}'")
 
 
 def xyz(cloud):

@@ -37,8 +37,10 @@ def test_model_with_absurd_width(tmp_path):
 
 
 def test_learned_votes_bounded():
-    one_line_value_error(lambda: trussseg.LearnedSegmenter(os.path.join(SOURCE_DIR, "models", "pointnet-vnc"),
-                                                           votes=1000000), "--votes: must be in [1, 1000]")
+    # named as the module's argument (votes=), not the CLI's --votes
+    text = one_line_value_error(lambda: trussseg.LearnedSegmenter(os.path.join(SOURCE_DIR, "models", "pointnet-vnc"),
+                                                                  votes=1000000), "votes: must be in [1, 1000]")
+    assert text.startswith("votes: "), text
 
 
 def xyz(n=3):

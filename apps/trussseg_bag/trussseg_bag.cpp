@@ -18,7 +18,7 @@
 #include <system_error>
 
 #include "cloud_conversion.hpp"
-#include "commands.hpp"  // add_out_option, join_names, refuse_signed_unsigned, require_jobs
+#include "cli_options.hpp"  // add_out_option, join_names, refuse_signed_unsigned, require_jobs
 #include "trussseg/core/error.hpp"
 #include "trussseg/core/shortest_text.hpp"
 #include "trussseg/io/atomic_file.hpp"
