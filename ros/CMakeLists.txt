@@ -10,6 +10,7 @@ endif()
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
   pkg_check_modules(TRUSSSEG_ROSCPP QUIET IMPORTED_TARGET roscpp sensor_msgs)
+  pkg_check_modules(TRUSSSEG_ROSLIB QUIET IMPORTED_TARGET roslib)  # ros::package, for the node's paths
 endif()
 find_path(TRUSSSEG_ROSBAG_INCLUDE_DIR rosbag/bag.h)
 set(TRUSSSEG_ROSBAG_INCLUDE_DIRS ${TRUSSSEG_ROSBAG_INCLUDE_DIR})
@@ -29,11 +30,11 @@ find_program(TRUSSSEG_ROSCORE roscore)
 find_program(TRUSSSEG_ROS_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)  # Debian's, where rospy lives
 
 set(TRUSSSEG_HAVE_ROS OFF)
-if(TRUSSSEG_ROSCPP_FOUND AND TRUSSSEG_ROSBAG_INCLUDE_DIR AND TRUSSSEG_ROSBAG_LIBRARY AND TRUSSSEG_CLASS_LOADER_LIBRARY
+if(TRUSSSEG_ROSCPP_FOUND AND TRUSSSEG_ROSLIB_FOUND AND TRUSSSEG_ROSBAG_INCLUDE_DIR AND TRUSSSEG_ROSBAG_LIBRARY AND TRUSSSEG_CLASS_LOADER_LIBRARY
    AND TRUSSSEG_CONSOLE_BRIDGE_LIBRARY)
   set(TRUSSSEG_HAVE_ROS ON)
 else()
-  message(WARNING "ROS 1 (libroscpp-dev, libsensor-msgs-dev, librosbag-storage-dev) not found: building without "
+  message(WARNING "ROS 1 (libroscpp-dev, libroslib-dev, libsensor-msgs-dev, librosbag-storage-dev) not found: building without "
                   "trussseg_node and trussseg_bag (scripts/install-deps.sh installs them)")
 endif()
 
@@ -46,7 +47,7 @@ if(TRUSSSEG_HAVE_ROS)
 
   add_executable(trussseg_node trussseg_node.cpp)
   # The method library and the cloud checks (io): no simulator, renderer or command-line parser.
-  target_link_libraries(trussseg_node PRIVATE trussseg_ros trussseg_method trussseg_io)
+  target_link_libraries(trussseg_node PRIVATE trussseg_ros trussseg_method trussseg_io PkgConfig::TRUSSSEG_ROSLIB)
   target_link_options(trussseg_node PRIVATE LINKER:--as-needed)
   trussseg_forbid_links(trussseg_node ${TRUSSSEG_NOT_FOR_SEGMENTING})
   # A command-line program (apps/trussseg_bag) with the CLI's conventions (apps/common) and rosbag.
@@ -70,6 +71,9 @@ if(TRUSSSEG_HAVE_ROS)
   file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/package.xml ${ws}/share/trussseg/package.xml SYMBOLIC)
   file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/launch ${ws}/share/trussseg/launch SYMBOLIC)
   file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/config ${ws}/share/trussseg/config SYMBOLIC)
+  # The shipped models and analytical configs, for a relative ~model or ~config (models/pointnet2-vnc).
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/models ${ws}/share/trussseg/models SYMBOLIC)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/configs ${ws}/share/trussseg/configs SYMBOLIC)
   file(CREATE_LINK ${CMAKE_BINARY_DIR}/trussseg_node ${ws}/lib/trussseg/trussseg_node SYMBOLIC)
   file(WRITE ${ws}/setup.sh
     "# Source this file to run trussseg_node with rosrun / roslaunch (package `trussseg`).\n"
@@ -101,7 +105,7 @@ if(TRUSSSEG_BUILD_TESTS)
     endif()
   else()
     add_test(NAME ros.missing COMMAND sh -c
-      "echo 'ROS 1 not found (ros-core, libroscpp-dev, libsensor-msgs-dev, librosbag-storage-dev): run scripts/install-deps.sh'; exit 1")
+      "echo 'ROS 1 not found (ros-core, libroscpp-dev, libroslib-dev, libsensor-msgs-dev, librosbag-storage-dev): run scripts/install-deps.sh'; exit 1")
     set_tests_properties(ros.missing PROPERTIES LABELS "ros")
   endif()
 endif()

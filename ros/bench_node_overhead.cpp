@@ -97,7 +97,7 @@ int main(int argc, char** argv) try {
       const auto t2 = Clock::now();
       const auto decision = segment(cloud);
       const auto t3 = Clock::now();
-      const auto segmented = trussseg::ros_adapter::with_pred(msg, decision.pred);
+      const auto segmented = trussseg::ros_adapter::with_pred(msg, decision.pred, decision.score);
       const auto t4 = Clock::now();
       // What roscpp's publish() does with each (its buffer is not zeroed, unlike a std::vector's).
       bytes_out += ros::serialization::serializeMessage(segmented).num_bytes;

@@ -117,6 +117,32 @@ void check_pred_size(const Cloud2& msg, std::span<const std::uint8_t> pred) {
                      std::to_string(std::size_t(msg.width) * msg.height) + " points");
 }
 
+/// The byte of each output point where field `name` (one element of `datatype`, `size` bytes) goes:
+/// the input's own field of that name and type, written in place, else appended to the point. A
+/// field of that name and another type is dropped from the layout; its bytes stay as padding.
+std::int64_t place_field(CloudView& v, const char* name, std::uint8_t datatype, std::uint32_t size) {
+  std::int64_t offset = -1;
+  for (auto it = v.fields.begin(); it != v.fields.end();) {
+    if (it->name != name) {
+      ++it;
+    } else if (offset < 0 && it->datatype == datatype && it->count == 1) {
+      offset = it->offset;
+      ++it;
+    } else {
+      it = v.fields.erase(it);
+    }
+  }
+  if (offset >= 0) return offset;
+  PointField f;
+  f.name = name;
+  f.offset = v.point_step;
+  f.datatype = datatype;
+  f.count = 1;
+  v.fields.push_back(f);
+  v.point_step += size;
+  return f.offset;
+}
+
 }  // namespace
 
 PointCloud xyz_from_ros(const Cloud2& msg, bool with_range) {
@@ -154,37 +180,28 @@ void CloudView::write_points(std::uint8_t* out) const {
     if (selected_only && !pred[i]) return;
     std::memcpy(out, p, in_step);
     if (pred_offset >= 0) out[pred_offset] = pred[i];
+    if (score_offset >= 0) std::memcpy(out + score_offset, &score[i], sizeof(float));
     out += point_step;
   });
 }
 
-CloudView with_pred(const Cloud2& msg, std::span<const std::uint8_t> pred) {
+CloudView with_pred(const Cloud2& msg, std::span<const std::uint8_t> pred, std::span<const float> score) {
   check_layout(msg);
   check_pred_size(msg, pred);
+  if (!score.empty() && score.size() != pred.size())
+    throw InputError("score has " + std::to_string(score.size()) + " values for " + std::to_string(pred.size()) +
+                     " points");
   CloudView v;
   v.input = &msg;
   v.pred = pred;
   v.width = msg.width;
   v.height = msg.height;
-  v.fields.reserve(msg.fields.size() + 1);
-  for (const auto& f : msg.fields) {
-    if (f.name != "pred") {
-      v.fields.push_back(f);
-    } else if (f.datatype == PointField::UINT8 && f.count == 1 && v.pred_offset < 0) {
-      v.pred_offset = f.offset;  // written in place
-      v.fields.push_back(f);
-    }  // a pred of another type is dropped from the layout; its bytes stay as padding
-  }
+  v.fields = msg.fields;
   v.point_step = msg.point_step;
-  if (v.pred_offset < 0) {
-    PointField f;
-    f.name = "pred";
-    f.offset = msg.point_step;
-    f.datatype = PointField::UINT8;
-    f.count = 1;
-    v.fields.push_back(f);
-    v.pred_offset = msg.point_step;
-    v.point_step = msg.point_step + 1;
+  v.pred_offset = place_field(v, "pred", PointField::UINT8, 1);
+  if (!score.empty()) {
+    v.score = score;
+    v.score_offset = place_field(v, "score", PointField::FLOAT32, 4);
   }
   return v;
 }

@@ -74,6 +74,8 @@ struct CloudView {
   std::uint32_t width = 0, height = 0, point_step = 0;
   bool selected_only = false;       ///< only the points whose pred is non-zero (else every point)
   std::int64_t pred_offset = -1;    ///< write pred at this byte of each output point (-1: no)
+  std::span<const float> score;     ///< per input point (with_pred of a method with scores)
+  std::int64_t score_offset = -1;   ///< write score (FLOAT32) at this byte of each output point (-1: no)
   std::size_t data_size() const { return std::size_t(width) * height * point_step; }
   /// Writes the output's data_size() bytes of points to `out`.
   void write_points(std::uint8_t* out) const;
@@ -83,7 +85,8 @@ struct CloudView {
 /// header, width and height; the other fields keep their bytes. An input `pred` field of one UINT8
 /// is overwritten in place, else the field is appended to each point (point_step grows by one).
 /// Throws InputError for a cloud xyz_from_ros refuses or a pred.size() other than width * height.
-CloudView with_pred(const Cloud2& msg, std::span<const std::uint8_t> pred);
+/// With `score` (one per point: a learned method's), a FLOAT32 `score` field too, the same way.
+CloudView with_pred(const Cloud2& msg, std::span<const std::uint8_t> pred, std::span<const float> score = {});
 
 /// The points whose pred is non-zero, every field kept, as an unorganized cloud (height 1) with
 /// the input's header.

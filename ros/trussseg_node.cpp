@@ -1,18 +1,6 @@
 // trussseg_node: segments every sensor_msgs/PointCloud2 of a topic and publishes the decisions.
 //
-// Parameters (private namespace):
-//   ~input      topic to subscribe to                       (default /os1_cloud_node/points)
-//   ~method     analytical | learned                        (default analytical)
-//   ~mode       analytical mode, e.g. improved, hybrid      (default: the config's, else improved)
-//   ~config     analytical YAML config file                 (default none)
-//   ~no_return  auto | nan | zero: which points are no returns (default auto: NaN and the origin)
-//   ~model      learned model directory                     (required with method learned)
-//   ~threshold  learned decision threshold: pr, roc or a value in [0, 1]   (default pr)
-//   ~device     learned inference device: cpu or cuda[:N]   (default cpu)
-//   ~points, ~votes   learned samples and passes per scan   (default 0: the model's own)
-// Topics published (private namespace):
-//   ~segmented  the input cloud with a `pred` UINT8 field (1 = structure): same header and layout
-//   ~structure  the structure points only (every input field), unorganized
+// Parameters and topics: kUsage below (`trussseg_node --help` prints it).
 //
 // The parameters become a method::MethodSpec, built by the method library as the CLI's options are
 // (method::make_segmenter), so the node and `trussseg segment` give the same decisions for the same
@@ -22,12 +10,18 @@
 // one is being segmented replaces the queued one, so the node always works on the newest cloud and
 // its latency never grows with the backlog. A cloud that cannot be read (no x field, fields beyond
 // point_step, short data, ...) is logged in one line and dropped; the node keeps serving.
+#include <ros/package.h>
 #include <ros/ros.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <exception>
+#include <filesystem>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "cloud_conversion.hpp"
 #include "trussseg/core/allocator.hpp"
@@ -37,6 +31,32 @@
 #include "trussseg/method/make_segmenter.hpp"
 
 namespace {
+
+const char* const kUsage = R"(usage: trussseg_node [_PARAM:=VALUE ...] [__name:=NAME]
+Segments every sensor_msgs/PointCloud2 of a topic into structure and background.
+
+Parameters (private namespace; ros/config/sample.yaml lists them with their defaults):
+  ~input      topic to subscribe to                       (default /os1_cloud_node/points)
+  ~method     analytical | learned                        (default analytical)
+  ~mode       analytical mode, e.g. improved, hybrid      (default: the config's, else improved)
+  ~config     analytical YAML config file                 (default none)
+  ~no_return  auto | nan | zero: which points are no returns (default auto: NaN and the origin)
+  ~model      learned model directory                     (required with method learned)
+  ~threshold  learned decision threshold: pr, roc or a value in [0, 1]   (default pr)
+  ~device     learned inference device: cpu or cuda[:N]   (default cpu)
+  ~precision  learned matrix products: fp32 or bf16       (default: the model's own)
+  ~points, ~votes   learned samples and passes per scan   (default 0: the model's own)
+A relative ~config or ~model is looked up in the working directory, then in the package's
+directory (rospack find trussseg). An unknown private parameter is warned about.
+Topics published (private namespace):
+  ~segmented  the input cloud with a `pred` UINT8 field (1 = structure), and a FLOAT32 `score`
+              field for a learned method: same header and layout
+  ~structure  the structure points only (every input field), unorganized
+)";
+
+// Every private parameter the node reads; any other is a typo or a leftover, and is warned about.
+const char* const kParams[] = {"input", "method", "mode", "config", "no_return", "model", "threshold",
+                               "device", "precision", "points", "votes"};
 
 using Clock = std::chrono::steady_clock;
 
@@ -72,6 +92,31 @@ void read_param(const ros::NodeHandle& pnh, const std::string& name, int& value)
   value = static_cast<int&>(v);
 }
 
+// A relative path that is not in the working directory (roslaunch runs nodes in ROS_HOME) but is
+// in the package's directory, as the package's path; any other path as given.
+std::string in_package(const std::string& path) {
+  if (path.empty() || std::filesystem::path(path).is_absolute() || std::filesystem::exists(path)) return path;
+  const std::string package = ros::package::getPath("trussseg");
+  if (package.empty() || !std::filesystem::exists(std::filesystem::path(package) / path)) return path;
+  return (std::filesystem::path(package) / path).string();
+}
+
+// One warning per private parameter that the node does not read (a typo such as ~moed, or one left
+// on the server by another run): it would otherwise be ignored without a word.
+void warn_unknown_params(const ros::NodeHandle& pnh) {
+  std::vector<std::string> names;
+  if (!ros::param::getParamNames(names)) return;
+  const std::string prefix = pnh.getNamespace() + "/";
+  std::set<std::string> unknown;
+  for (const auto& name : names) {
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string key = name.substr(prefix.size(), name.find('/', prefix.size()) - prefix.size());
+    if (std::find(std::begin(kParams), std::end(kParams), key) == std::end(kParams)) unknown.insert(key);
+  }
+  for (const auto& key : unknown)
+    ROS_WARN("trussseg_node: unknown parameter ~%s ignored (trussseg_node --help lists the parameters)", key.c_str());
+}
+
 // How the node spells the method spec's fields in messages: its private parameters.
 const trussseg::method::FieldNames kParamNames{"~"};
 
@@ -88,6 +133,9 @@ trussseg::method::MethodSpec read_method_spec(const ros::NodeHandle& pnh) {
   read_param(pnh, "device", s.learned.device);
   read_param(pnh, "points", s.learned.points);
   read_param(pnh, "votes", s.learned.votes);
+  read_param(pnh, "precision", s.learned.precision);
+  s.analytical.config = in_package(s.analytical.config);
+  s.learned.model_dir = in_package(s.learned.model_dir);
   try {
     s.method = trussseg::method::parse_method(method);
     s.no_return = trussseg::parse_no_return(no_return);
@@ -124,7 +172,8 @@ class SegmentationNode {
       const double segment_ms = ms_since(converted);
       const auto published = Clock::now();
       // Subscribers of ~structure alone do not pay for ~segmented's copy, and vice versa.
-      if (segmented_.getNumSubscribers() > 0) segmented_.publish(trussseg::ros_adapter::with_pred(*msg, decision.pred));
+      if (segmented_.getNumSubscribers() > 0)
+        segmented_.publish(trussseg::ros_adapter::with_pred(*msg, decision.pred, decision.score));
       if (structure_.getNumSubscribers() > 0)
         structure_.publish(trussseg::ros_adapter::select_points(*msg, decision.pred));
       ROS_DEBUG("trussseg_node: cloud seq %u (%u x %u): %.2f ms (read %.2f, segment %.2f, publish %.2f)",
@@ -149,6 +198,11 @@ class SegmentationNode {
 }  // namespace
 
 int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
   // One cloud after another of the same size: keep freed buffers (core/allocator.hpp).
   trussseg::retain_freed_memory();
   ros::init(argc, argv, "trussseg");
@@ -158,9 +212,12 @@ int main(int argc, char** argv) {
   bool with_range = false;
   try {
     read_param(pnh, "input", input);
+    warn_unknown_params(pnh);
     const trussseg::method::MethodSpec spec = read_method_spec(pnh);
     with_range = spec.no_return == trussseg::NoReturn::Zero;
     segmenter = trussseg::method::make_segmenter(spec, kParamNames);
+    ROS_INFO("trussseg_node: method %s, no returns %s", trussseg::method::method_variant(spec).c_str(),
+             trussseg::to_string(spec.no_return));
   } catch (const trussseg::InputError& e) {
     ROS_FATAL("trussseg_node: %s", e.what());
     return 2;

@@ -22,6 +22,7 @@ $SUDO apt-get update -q
 $SUDO apt-get install -y -q --no-install-recommends "${core[@]}" "${learn[@]}" "${peers[@]}" "${python[@]}"
 
 # ROS 1 (Noetic's core, packaged by Debian): trussseg_node, trussseg_bag and their tests (roscore,
-# rospy, rosbag).
-ros=(ros-core libroscpp-dev libsensor-msgs-dev librosbag-storage-dev python3-rospy python3-rosbag python3-sensor-msgs)
+# rospy, rosbag); libroslib-dev: the node finds its package's directory (ros::package).
+ros=(ros-core libroscpp-dev libroslib-dev libsensor-msgs-dev librosbag-storage-dev python3-rospy python3-rosbag
+     python3-sensor-msgs)
 $SUDO apt-get install -y -q --no-install-recommends "${ros[@]}"

@@ -13,8 +13,8 @@ method: analytical
 mode: ""
 
 # Analytical YAML config (configs/analytical/default.yaml documents every key); empty: the mode's
-# own values. A relative path is relative to the node's working directory (ROS_HOME): give an
-# absolute one, e.g. $(find ...) in a launch file.
+# own values. A relative path is looked up in the node's working directory (ROS_HOME under
+# roslaunch), then in the package's directory (configs/analytical/hybrid.yaml works).
 config: ""
 
 # Which points are no returns (background), for either method: auto (NaN, and points at exactly
@@ -22,10 +22,13 @@ config: ""
 # whose range field is 0).
 no_return: auto
 
-# Learned method only: model directory (e.g. models/pointnet2-vnc), decision threshold (pr, roc or
-# a value in [0, 1]), device (cpu or cuda[:N]), samples and passes per scan (0: the model's own).
+# Learned method only: model directory (e.g. models/pointnet2-vnc: a relative path is looked up in
+# the working directory, then in the package's), decision threshold (pr, roc or a value in [0, 1]),
+# device (cpu or cuda[:N]), matrix products (fp32 or bf16; empty: the model's own), samples and
+# passes per scan (0: the model's own).
 model: ""
 threshold: pr
 device: cpu
+precision: ""
 points: 0
 votes: 0

@@ -162,10 +162,10 @@ class Roscore:
             time.sleep(0.1)
         return False
 
-    def start(self, argv, name):
+    def start(self, argv, name, env=None, cwd=None):
         log = open(os.path.join(self.scratch, name + ".log"), "wb")
-        proc = subprocess.Popen(argv, env=self.env, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                start_new_session=True)
+        proc = subprocess.Popen(argv, env=env or self.env, cwd=cwd, stdout=log, stderr=subprocess.STDOUT,
+                                stdin=subprocess.DEVNULL, start_new_session=True)
         log.close()
         self.procs.append(proc)
         return proc

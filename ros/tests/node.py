@@ -14,6 +14,10 @@
    width of 2e9) ends the node at start with exit code 2 and one line naming it.
 4. roslaunch resolves ros/launch/trussseg.launch to the built node (build/ros is a package path) and
    loads ros/config/sample.yaml; the node runs with the sample config's parameters.
+5. Configuration is never silent: every parameter is in `--help`, the sample config and the launch
+   file (`mode:=hybrid` reaches the node); an unknown private parameter (`_moed:=hybrid`) is warned
+   about; the node logs its method at start; a relative ~config is found in the package's directory.
+   With a learned method, ~segmented carries each point's `score`, equal to `trussseg segment`'s.
 With method options after the directories (e.g. --method learned --model DIR), the node runs with
 the same settings as parameters (~method, ~model) and is compared with `trussseg segment` given them
 (part 1 only: reading and dropping clouds does not depend on the method).
@@ -49,9 +53,12 @@ with tempfile.TemporaryDirectory() as scratch:
         run(trussseg, "segment", *method, d, "-o", d + "-seg")
     scans = [harness.read_pcd(os.path.join(org, "00000.pcd"))[0], harness.read_pcd(os.path.join(org, "00001.pcd"))[0],
              harness.read_pcd(os.path.join(unorg, "00000.pcd"))[0]]
-    expected = [harness.read_pcd(os.path.join(org + "-seg", "00000.pcd"))[0]["pred"],
-                harness.read_pcd(os.path.join(org + "-seg", "00001.pcd"))[0]["pred"],
-                harness.read_pcd(os.path.join(unorg + "-seg", "00000.pcd"))[0]["pred"]]
+    segmented = [harness.read_pcd(os.path.join(org + "-seg", "00000.pcd"))[0],
+                 harness.read_pcd(os.path.join(org + "-seg", "00001.pcd"))[0],
+                 harness.read_pcd(os.path.join(unorg + "-seg", "00000.pcd"))[0]]
+    expected = [s["pred"] for s in segmented]
+    learned_run = "learned" in method
+    expected_score = [s["score"] for s in segmented] if learned_run else None
     for e in expected:
         check(0 < e.sum() < e.size, "the CLI's decisions hold both classes (else the comparison is weak)")
 
@@ -101,6 +108,39 @@ with tempfile.TemporaryDirectory() as scratch:
             lines = [line for line in (out.stdout + out.stderr).splitlines() if line.strip()]
             check(out.returncode == 2 and len(lines) == 1 and needle in lines[0],
                   f"node with {params}: exit 2 and one line naming it, got {out.returncode}: {lines}")
+        # 5. configuration: --help, the sample config and the launch file name every parameter
+        params = ["input", "method", "mode", "config", "no_return", "model", "threshold", "device", "precision", "points",
+                  "votes"]
+        out = subprocess.run([node_exe, "--help"], env=core.env, capture_output=True, text=True, timeout=30)
+        check(out.returncode == 0 and all(f"~{p}" in out.stdout for p in params), f"--help lists every parameter: {out}")
+        import xml.etree.ElementTree as ET  # noqa: E402
+        import yaml  # noqa: E402
+        launch = ET.parse(os.path.join(sys.argv[2], "ros", "launch", "trussseg.launch")).getroot()
+        check(set(params) <= {a.get("name") for a in launch.iter("arg")}, "the launch file has an argument per parameter")
+        with open(os.path.join(sys.argv[2], "ros", "config", "sample.yaml")) as f:
+            check(sorted(yaml.safe_load(f)) == sorted(params), "the sample config lists every parameter")
+        out = subprocess.run(roslaunch[:1] + ["--dump-params"] + roslaunch[1:] + ["mode:=hybrid", "no_return:=zero",
+                             "votes:=3", "threshold:=0.5"], env=launch_env, capture_output=True, text=True, timeout=60)
+        dumped = yaml.safe_load(out.stdout) if out.returncode == 0 else {}
+        check({k: dumped.get("/trussseg/" + k) for k in ("mode", "no_return", "votes", "threshold", "method")} ==
+              {"mode": "hybrid", "no_return": "zero", "votes": 3, "threshold": "0.5", "method": "analytical"},
+              f"launch arguments reach the node's parameters: {out.stdout} {out.stderr}")
+        out = subprocess.run([node_exe, "__name:=typo_node", "_moed:=hybrid", "_method:=learned"], env=core.env,
+                             capture_output=True, text=True, timeout=60)
+        text = out.stdout + out.stderr
+        check(out.returncode == 2 and "unknown parameter ~moed" in text and "~model: required" in text,
+              f"an unknown private parameter is warned about: {text}")
+        rel = core.start([node_exe, "__name:=rel_node", "_input:=/rel/points", "_config:=configs/analytical/hybrid.yaml"],
+                         "rel_node", env=launch_env, cwd=scratch)
+        want = "method analytical/" + os.path.join(build, "ros", "share", "trussseg", "configs", "analytical", "hybrid.yaml")
+        try:
+            harness.wait_for(lambda: want in core.log("rel_node") or rel.poll() is not None, 30, "the start-up line")
+        except TimeoutError:
+            pass
+        check(want in core.log("rel_node") and rel.poll() is None,
+              f"a relative ~config is found in the package, and the method logged: {core.log('rel_node')}")
+        harness.Roscore._kill(rel)
+
         run("rosparam", "load", os.path.join(sys.argv[2], "ros", "config", "sample.yaml"), "/trussseg", env=core.env)
         node = core.start([node_exe, "__name:=trussseg", "_input:=/test/points", *node_params], "node")
         os.environ.update({k: core.env[k] for k in ("ROS_MASTER_URI", "ROS_IP", "ROS_HOSTNAME", "ROS_HOME", "ROS_LOG_DIR")})
@@ -123,6 +163,8 @@ with tempfile.TemporaryDirectory() as scratch:
         harness.wait_for(lambda: pub.get_num_connections() >= 1 and all(s.get_num_connections() >= 1 for s in subs)
                          or node.poll() is not None, 30, "the node to connect")
         check(node.poll() is None, "the node is running:\n" + core.log("node"))
+        variant = ("learned/" + method[method.index("--model") + 1] + ":votes=1") if learned_run else "analytical/improved"
+        check(f"trussseg_node: method {variant}, no returns auto" in core.log("node"), f"the method logged: {core.log('node')}")
 
         def send_and_receive(msg, what):
             """Publishes msg and returns (segmented, structure) with its stamp, or (None, None) after 20 s."""
@@ -148,6 +190,12 @@ with tempfile.TemporaryDirectory() as scratch:
             got, sent = harness.cloud_array(seg), harness.cloud_array(msg)
             check("pred" in got.dtype.names and got.dtype.fields["pred"][0] == np.uint8, f"{what}: pred is UINT8")
             pred = got["pred"].reshape(-1)
+            if learned_run:
+                check("score" in got.dtype.names and got.dtype.fields["score"][0] == np.float32 and
+                      np.array_equal(got["score"].reshape(-1), expected_score[i].reshape(-1)),
+                      f"{what}: score equals `trussseg segment`'s")
+            else:
+                check("score" not in got.dtype.names, f"{what}: no score field for the analytical method")
             check(np.array_equal(pred, expected[i].reshape(-1)),
                   f"{what}: pred equals `trussseg segment` ({int((pred != expected[i].reshape(-1)).sum())} differ)")
             for name in sent.dtype.names:
