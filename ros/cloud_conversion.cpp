@@ -174,15 +174,27 @@ PointCloud xyz_from_ros(const Cloud2& msg, bool with_range) {
   return cloud;
 }
 
-void CloudView::write_points(std::uint8_t* out) const {
-  const std::uint32_t in_step = input->point_step;
-  for_each_point(*input, [&](std::size_t i, const std::uint8_t* p) {
-    if (selected_only && !pred[i]) return;
+namespace {
+
+// The loop of CloudView::write_points, with the score's copy compiled in only where there is one:
+// a test per point would cost the analytical method's outputs time for nothing.
+template <bool kScore>
+void write_view(const CloudView& v, std::uint8_t* out) {
+  const std::uint32_t in_step = v.input->point_step;
+  for_each_point(*v.input, [&](std::size_t i, const std::uint8_t* p) {
+    if (v.selected_only && !v.pred[i]) return;
     std::memcpy(out, p, in_step);
-    if (pred_offset >= 0) out[pred_offset] = pred[i];
-    if (score_offset >= 0) std::memcpy(out + score_offset, &score[i], sizeof(float));
-    out += point_step;
+    if (v.pred_offset >= 0) out[v.pred_offset] = v.pred[i];
+    if constexpr (kScore) std::memcpy(out + v.score_offset, &v.score[i], sizeof(float));
+    out += v.point_step;
   });
+}
+
+}  // namespace
+
+void CloudView::write_points(std::uint8_t* out) const {
+  if (score_offset >= 0) write_view<true>(*this, out);
+  else write_view<false>(*this, out);
 }
 
 CloudView with_pred(const Cloud2& msg, std::span<const std::uint8_t> pred, std::span<const float> score) {
