@@ -192,6 +192,32 @@ void write_view(const CloudView& v, std::uint8_t* out) {
 
 }  // namespace
 
+PointCloud from_ros(const Cloud2& msg) {
+  check_layout(msg);
+  PointCloud cloud;
+  cloud.width = msg.width;
+  cloud.height = msg.height;
+  std::vector<const PointField*> in;
+  for (const auto& f : msg.fields) {
+    if (f.name.empty()) continue;
+    const std::string name = str(f.name);
+    if (cloud.has(name)) throw InputError("field '" + name + "' given twice");
+    const bool is_float = f.datatype == PointField::FLOAT32 || f.datatype == PointField::FLOAT64;
+    const bool is_signed = f.datatype == PointField::INT8 || f.datatype == PointField::INT16 ||
+                           f.datatype == PointField::INT32;
+    const FieldSpec spec{name, is_float ? ScalarKind::Float : is_signed ? ScalarKind::Int : ScalarKind::Uint,
+                         datatype_size(f.datatype), int(std::max<std::uint32_t>(f.count, 1))};
+    cloud.add_field(spec).bytes.resize(cloud.size() * std::size_t(spec.bytes_per_point()));
+    in.push_back(&f);
+  }
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    const std::size_t bytes = std::size_t(cloud.fields[k].spec.bytes_per_point());
+    std::uint8_t* out = cloud.fields[k].bytes.data();
+    for_each_point(msg, [&](std::size_t i, const std::uint8_t* p) { std::memcpy(out + i * bytes, p + in[k]->offset, bytes); });
+  }
+  return cloud;
+}
+
 void CloudView::write_points(std::uint8_t* out) const {
   if (score_offset >= 0) write_view<true>(*this, out);
   else write_view<false>(*this, out);

@@ -95,6 +95,11 @@ CloudView select_points(const Cloud2& msg, std::span<const std::uint8_t> pred);
 /// The view as a message of its own (for tests and tools; the node publishes views).
 Cloud2 to_message(const CloudView& view);
 
+/// Every field of the message as a PCD field (same name, type and count, in message order; fields
+/// without a name are padding and dropped), WIDTH x HEIGHT kept: a recorded cloud as a PCD file.
+/// Throws InputError for a cloud xyz_from_ros's layout checks refuse or two fields of one name.
+PointCloud from_ros(const Cloud2& msg);
+
 /// Every field of `cloud` as a PointCloud2 (little-endian, dense rows, PCD field order), e.g. a
 /// simulated scan with its `label`. Throws InputError for what PointCloud2 cannot hold (64-bit
 /// integers). is_dense is true when no point has a NaN coordinate.

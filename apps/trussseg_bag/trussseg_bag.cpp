@@ -2,13 +2,17 @@
 // robot. Either simulates a sequence (the options of `trussseg simulate`) or converts a directory of
 // PCD files (e.g. one `trussseg simulate` wrote); every field is kept, so the bag carries the ground
 // truth in `label`. A separate program, not a subcommand of `trussseg`, because it links rosbag,
-// which the CLI must build without.
+// which the CLI must build without. `trussseg_bag extract BAG -o DIR` goes the other way: a recorded
+// bag's clouds of one topic as PCD files, every field kept, for evaluate, tune and train.
 #include <CLI/CLI.hpp>
 #include <rosbag/bag.h>
+#include <rosbag/view.h>
 #include <tbb/global_control.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -120,11 +124,103 @@ void run(const Args& a, CLI::App& app) {
   std::printf("trussseg_bag: %zu clouds on %s into %s\n", files.size(), a.topic.c_str(), a.bag.c_str());
 }
 
+/// Runs `body` (parse, then run) with the tool's exit codes: 2 and one line for bad usage or input
+/// (`bag()` names the bag of a rosbag error), 1 for an internal error.
+template <class Bag, class Body>
+int with_exit_codes(CLI::App& app, Bag&& bag, Body&& body) {
+  try {
+    body();
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "trussseg_bag: error: " << e.what() << " (run '" << app.get_name() << " --help')\n";
+    return 2;
+  } catch (const trussseg::InputError& e) {
+    std::cerr << "trussseg_bag: error: " << e.what() << "\n";
+    return 2;
+  } catch (const rosbag::BagException& e) {  // an unwritable, unreadable or truncated bag
+    std::cerr << "trussseg_bag: error: " << bag() << ": " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "trussseg_bag: internal error: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+// ---- trussseg_bag extract BAG -o DIR: the PointCloud2 messages of one topic as PCD files
+
+struct ExtractArgs {
+  std::string bag, out, topic;  // topic empty: the bag's one PointCloud2 topic
+};
+
+/// The topic to extract: the one asked for, which must hold PointCloud2 messages, else the bag's
+/// only PointCloud2 topic.
+std::string cloud_topic(const rosbag::Bag& bag, const ExtractArgs& a) {
+  const std::string type = ros::message_traits::DataType<trussseg::ros_adapter::Cloud2>::value();
+  std::vector<std::string> topics;
+  bool asked_has_other_type = false;
+  for (const rosbag::ConnectionInfo* c : rosbag::View(bag).getConnections()) {
+    if (c->datatype == type && std::find(topics.begin(), topics.end(), c->topic) == topics.end())
+      topics.push_back(c->topic);
+    asked_has_other_type = asked_has_other_type || (c->topic == a.topic && c->datatype != type);
+  }
+  if (!a.topic.empty()) {
+    if (std::find(topics.begin(), topics.end(), a.topic) != topics.end()) return a.topic;
+    throw trussseg::InputError("--topic: " + a.bag + " has no " + (asked_has_other_type ? "PointCloud2 " : "") +
+                               "messages on " + a.topic + " (PointCloud2 topics: " +
+                               (topics.empty() ? "none" : trussseg::cli::join_names(topics)) + ")");
+  }
+  if (topics.size() == 1) return topics.front();
+  throw trussseg::InputError(topics.empty() ? a.bag + ": no PointCloud2 messages"
+                                            : "--topic: " + a.bag + " has several PointCloud2 topics (" +
+                                                  trussseg::cli::join_names(topics) + "): choose one");
+}
+
+void extract(const ExtractArgs& a) {
+  std::error_code ec;
+  if (!fs::is_regular_file(a.bag, ec)) throw trussseg::InputError(a.bag + ": no such bag file");
+  if (fs::exists(a.out, ec) && !fs::is_directory(a.out, ec)) throw trussseg::InputError("-o " + a.out + ": not a directory");
+  rosbag::Bag bag(a.bag, rosbag::bagmode::Read);
+  const std::string topic = cloud_topic(bag, a);
+  fs::create_directories(a.out, ec);
+  if (ec) throw trussseg::InputError("-o " + a.out + ": " + ec.message());
+  std::size_t n = 0;
+  for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery(topic))) {
+    const auto msg = m.instantiate<trussseg::ros_adapter::Cloud2>();
+    char name[32];
+    std::snprintf(name, sizeof name, "%05zu.pcd", n);
+    try {
+      trussseg::write_pcd(trussseg::ros_adapter::from_ros(*msg), fs::path(a.out) / name);  // atomic, each
+    } catch (const trussseg::InputError& e) {
+      throw trussseg::InputError(a.bag + ": message " + std::to_string(n) + " on " + topic + ": " + e.what());
+    }
+    ++n;
+  }
+  std::printf("trussseg_bag: %zu clouds of %s into %s\n", n, topic.c_str(), a.out.c_str());
+}
+
+int extract_main(int argc, char** argv) {
+  ExtractArgs a;
+  CLI::App app{"trussseg_bag extract: the sensor_msgs/PointCloud2 messages of a bag as PCD files DIR/NNNNN.pcd, "
+               "every field kept"};
+  app.name("trussseg_bag extract");
+  app.add_option("BAG", a.bag, "bag file to read")->required();
+  trussseg::cli::add_out_option(app, a.out, "output directory")->required();
+  app.add_option("--topic", a.topic, "topic of the clouds (default: the bag's one PointCloud2 topic)");
+  return with_exit_codes(app, [&] { return a.bag; }, [&] {
+    app.parse(argc, argv);
+    extract(a);
+  });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::strcmp(argv[1], "extract") == 0) return extract_main(argc - 1, argv + 1);
   Args a;
-  CLI::App app{"trussseg_bag: write labelled scans as a rosbag of sensor_msgs/PointCloud2 (ground truth in `label`)"};
+  CLI::App app{"trussseg_bag: write labelled scans as a rosbag of sensor_msgs/PointCloud2 (ground truth in `label`); "
+               "`trussseg_bag extract BAG -o DIR` reads one back into PCD files"};
   app.name("trussseg_bag");
   app.add_option("INPUT", a.input, "directory of PCD files to convert (instead of simulating)");
   trussseg::cli::add_out_option(app, a.bag, "output bag file", "--bag")->required();
@@ -140,23 +236,8 @@ int main(int argc, char** argv) {
   app.add_flag("--unorganized", a.unorganized, "drop no-return rays (HEIGHT 1 clouds)");
   app.add_option("--jobs", a.jobs, "simulation threads (0 = all cores)")->capture_default_str();
   trussseg::cli::refuse_signed_unsigned(app);
-  try {
+  return with_exit_codes(app, [&] { return "-o " + a.bag; }, [&] {
     app.parse(argc, argv);
     run(a, app);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    std::cerr << "trussseg_bag: error: " << e.what() << " (run 'trussseg_bag --help')\n";
-    return 2;
-  } catch (const trussseg::InputError& e) {
-    std::cerr << "trussseg_bag: error: " << e.what() << "\n";
-    return 2;
-  } catch (const rosbag::BagException& e) {  // an unwritable file
-    std::cerr << "trussseg_bag: error: -o " << a.bag << ": " << e.what() << "\n";
-    return 2;
-  } catch (const std::exception& e) {
-    std::cerr << "trussseg_bag: internal error: " << e.what() << "\n";
-    return 1;
-  }
-  return 0;
+  });
 }

@@ -5,6 +5,11 @@
    point's x, y, z and label equal to the scans `trussseg simulate` writes with the same options.
 2. Converting that PCD directory gives the same clouds; --unorganized clouds have height 1.
 3. Bad options exit 2 with one line and leave no bag (nor a temporary) behind.
+5. `trussseg_bag extract BAG -o DIR`: a bag recorded with rospy holding clouds in Ouster's 48-byte
+   os_cloud_node layout on one topic and other clouds and messages on others; the chosen topic's
+   clouds come back as DIR/NNNNN.pcd, organized, every field with its name, type and values; a bag
+   with several cloud topics needs --topic; a missing bag, an unknown topic and a file that is not a
+   bag exit 2 with one line.
 4. Hostile input (issue 33): a sensor beyond +-1e6 m, a full disk (a file size limit), a FIFO or
    device as -o, stamps beyond ROS time, a signed --seed, --jobs 100000 are refused within 10 s with
    exit 2 and one line, changing nothing; a symbolic link is written through; a killed run's
@@ -163,5 +168,41 @@ with tempfile.TemporaryDirectory() as scratch:
     os.symlink(target, out_bag)
     run(bag_exe, scans, "-o", out_bag)
     check(os.path.islink(out_bag) and len(messages(target)) == 3, "-o through a link writes the link's target")
+
+with tempfile.TemporaryDirectory() as scratch:
+    # 5. extract: a bag as a driver and rosbag record would leave it
+    import ouster  # noqa: E402  (tests/cli/lib, on the path harness set)
+    import rospy  # noqa: E402
+    from std_msgs.msg import String  # noqa: E402
+    scans = os.path.join(scratch, "scans")
+    run(trussseg, "simulate", "--scene", "ortho-test", "--count", "2", "--seed", "43", "--out", scans)
+    clouds = [ouster.from_scan(harness.read_pcd(os.path.join(scans, f"{i:05d}.pcd"))[0], "zero") for i in range(2)]
+    layout = ouster.LAYOUT + [("", None, ouster.POINT_STEP)]
+    recorded = os.path.join(scratch, "recorded.bag")
+    with rosbag.Bag(recorded, "w") as bag:
+        for i, c in enumerate(clouds):
+            t = rospy.Time(10 + i)
+            bag.write("/os_cloud_node/points", harness.make_cloud(c, layout, stamp=t), t)
+            bag.write("/chatter", String(data="not a cloud"), t)
+        other, _ = harness.read_pcd(os.path.join(scans, "00000.pcd"))
+        bag.write("/other/points", harness.make_cloud(other, stamp=rospy.Time(20)), rospy.Time(20))
+    out_dir = os.path.join(scratch, "extracted")
+    run(bag_exe, "extract", recorded, "-o", out_dir, "--topic", "/os_cloud_node/points")
+    check(sorted(os.listdir(out_dir)) == ["00000.pcd", "00001.pcd"], f"one PCD per message: {os.listdir(out_dir)}")
+    for i, c in enumerate(clouds):
+        got, header = harness.read_pcd(os.path.join(out_dir, f"{i:05d}.pcd"))
+        check(got.shape == c.shape, f"extracted {i}: organized {c.shape}, got {got.shape}")
+        check(list(got.dtype.names) == [n for n, _, _ in ouster.LAYOUT] and
+              all(got.dtype[n] == c.dtype[n] for n in c.dtype.names), f"extracted {i}: every field, its type: {got.dtype}")
+        check(all(np.array_equal(got[n], c[n]) for n in c.dtype.names), f"extracted {i}: every value")
+    refused(["extract", recorded, "-o", os.path.join(scratch, "x")], "several PointCloud2 topics", "two cloud topics")
+    refused(["extract", recorded, "-o", os.path.join(scratch, "x"), "--topic", "/chatter"], "no PointCloud2 messages on",
+            "a topic of other messages")
+    refused(["extract", os.path.join(scratch, "missing.bag"), "-o", os.path.join(scratch, "x")], "missing.bag", "no bag")
+    notbag = os.path.join(scratch, "not.bag")
+    with open(notbag, "w") as f:
+        f.write("hello\n")
+    refused(["extract", notbag, "-o", os.path.join(scratch, "x")], "not.bag", "not a bag")
+    check(not os.path.exists(os.path.join(scratch, "x")), "refused extractions write nothing")
 
 harness.finish("bag test")
