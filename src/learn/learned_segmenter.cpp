@@ -1,18 +1,18 @@
-// make_learned_segmenter, in the learned-methods plugin: the learned methods behind
-// `segment/evaluate --method learned`.
+// make_learned_segmenter: the learned methods' inference, which the learned-methods plugin's table
+// hands to method::make_segmenter (segment/evaluate --method learned, the node, Python).
 #include <charconv>
 #include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
 
-#include "learn/plugin.hpp"
+#include "trussseg/learn/learned_segmenter.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/learn/device.hpp"
 #include "trussseg/learn/model_dir.hpp"
 #include "trussseg/learn/precision.hpp"
 
-namespace trussseg::cli {
+namespace trussseg::learn {
 
 namespace {
 
@@ -39,7 +39,7 @@ double resolve_threshold(const std::string& name, const learn::LoadedModel& mode
 
 }  // namespace
 
-CloudSegmenter make_learned_segmenter(const LearnedOptions& options) {
+plugin::CloudSegmenter make_learned_segmenter(const plugin::LearnedOptions& options) {
   // The options first: loading a model takes seconds.
   if (options.votes < 0 || options.votes > learn::kMaxVotes)
     throw InputError("--votes: must be in [1, 1000] (0 = the model's own)");
@@ -56,7 +56,7 @@ CloudSegmenter make_learned_segmenter(const LearnedOptions& options) {
   const int votes = options.votes > 0 ? options.votes : model->votes;
   const learn::Precision precision = options.precision.empty() ? model->precision : learn::parse_precision(options.precision);
   return [model, threshold, more, votes, precision](const PointCloud& cloud) {
-    CloudDecision d;
+    plugin::CloudDecision d;
     const learn::ScanData scan = learn::prepare_scan(cloud, model->normals, "", "cloud");
     {
       const learn::PrecisionScope scope(precision);
@@ -73,4 +73,4 @@ CloudSegmenter make_learned_segmenter(const LearnedOptions& options) {
   };
 }
 
-}  // namespace trussseg::cli
+}  // namespace trussseg::learn
