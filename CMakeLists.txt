@@ -211,6 +211,8 @@ if(TRUSSSEG_HAVE_TORCH)
   add_dependencies(trussseg trussseg_learn_plugin)  # building the CLI builds its plugin
 endif()
 
+include(cmake/install.cmake)
+
 # ---------------------------------------------------------------- tests, benchmarks, fuzzing
 if(TRUSSSEG_BUILD_TESTS)
   enable_testing()

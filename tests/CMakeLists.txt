@@ -72,3 +72,7 @@ gtest_discover_tests(trussseg_sdf_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT
 # No front end reaches into the CLI: no file outside apps/ includes one of its headers.
 add_test(NAME core.no_cli_includes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/layout/no_cli_includes.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(core.no_cli_includes PROPERTIES LABELS core)
+
+# The installed CMake package builds and runs a consumer outside the tree (find_package(trussseg CONFIG)).
+add_test(NAME install.find_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install.find_package PROPERTIES LABELS "install" TIMEOUT 300)
