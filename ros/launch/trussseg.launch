@@ -18,6 +18,7 @@
   <arg name="precision" default="" doc="learned matrix products: fp32 or bf16"/>
   <arg name="points" default="" doc="learned samples per scan (0: the model's own)"/>
   <arg name="votes" default="" doc="learned passes per scan (0: the model's own)"/>
+  <arg name="rviz" default="false" doc="also start rviz with config/trussseg.rviz (the outputs, coloured by pred)"/>
 
   <node name="trussseg" pkg="trussseg" type="trussseg_node" output="screen" required="true">
     <!-- A new run's parameters replace every private one of an earlier run. -->
@@ -34,4 +35,5 @@
     <param name="points" type="int" value="$(arg points)" if="$(eval arg('points') != '')"/>
     <param name="votes" type="int" value="$(arg votes)" if="$(eval arg('votes') != '')"/>
   </node>
+  <node if="$(arg rviz)" name="trussseg_rviz" pkg="rviz" type="rviz" args="-d $(find trussseg)/config/trussseg.rviz"/>
 </launch>

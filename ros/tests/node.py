@@ -117,6 +117,13 @@ with tempfile.TemporaryDirectory() as scratch:
         import yaml  # noqa: E402
         launch = ET.parse(os.path.join(sys.argv[2], "ros", "launch", "trussseg.launch")).getroot()
         check(set(params) <= {a.get("name") for a in launch.iter("arg")}, "the launch file has an argument per parameter")
+        with open(os.path.join(sys.argv[2], "ros", "config", "trussseg.rviz")) as f:
+            displays = {d.get("Topic"): d for d in yaml.safe_load(f)["Visualization Manager"]["Displays"]}
+        check(displays.get("/trussseg/segmented", {}).get("Channel Name") == "pred" and "/trussseg/structure" in displays,
+              "the rviz config shows ~segmented coloured by pred and ~structure")
+        out = subprocess.run(roslaunch[:1] + ["--nodes"] + roslaunch[1:] + ["rviz:=true"], env=launch_env,
+                             capture_output=True, text=True, timeout=60)
+        check(out.returncode == 0 and "/trussseg_rviz" in out.stdout.split(), f"rviz:=true adds rviz: {out.stdout} {out.stderr}")
         with open(os.path.join(sys.argv[2], "ros", "config", "sample.yaml")) as f:
             check(sorted(yaml.safe_load(f)) == sorted(params), "the sample config lists every parameter")
         out = subprocess.run(roslaunch[:1] + ["--dump-params"] + roslaunch[1:] + ["mode:=hybrid", "no_return:=zero",
