@@ -4,6 +4,12 @@
 # pkg-config files require pluginlib's, which Debian ships for ament (ROS 2) only: rosbag/bag.h
 # includes that pluginlib's header, which includes class_loader's, rcutils', rcpputils' and
 # ament_index_cpp's, each under a directory of its own name in /usr/include.
+if(NOT DEFINED TRUSSSEG_NOT_FOR_SEGMENTING)  # configured on its own: a catkin package (catkin.cmake)
+  cmake_minimum_required(VERSION 3.16)
+  project(trussseg LANGUAGES CXX)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/catkin.cmake)
+  return()
+endif()
 if(TRUSSSEG_SANITIZE)  # the sanitizer build of scripts/test.sh runs the core tests only
   return()
 endif()
@@ -98,6 +104,10 @@ if(TRUSSSEG_BUILD_TESTS)
         ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
       set_tests_properties(ros.${name} PROPERTIES LABELS "ros" TIMEOUT 120)
     endforeach()
+    # ros/ as a catkin package, built by catkin_make against the installed library (catkin.cmake).
+    add_test(NAME ros.catkin_workspace COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/catkin.sh ${CMAKE_BINARY_DIR}
+      ${PROJECT_SOURCE_DIR})
+    set_tests_properties(ros.catkin_workspace PROPERTIES LABELS "ros" TIMEOUT 600)
     if(TARGET trussseg_learn_plugin)  # the learned method through the CLI's plugin, as `segment` runs it
       add_test(NAME ros.node_learned COMMAND ${TRUSSSEG_ROS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/tests/node.py
         ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} --method learned --model ${PROJECT_SOURCE_DIR}/models/pointnet-vnc --votes 1)

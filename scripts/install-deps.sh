@@ -22,7 +22,8 @@ $SUDO apt-get update -q
 $SUDO apt-get install -y -q --no-install-recommends "${core[@]}" "${learn[@]}" "${peers[@]}" "${python[@]}"
 
 # ROS 1 (Noetic's core, packaged by Debian): trussseg_node, trussseg_bag and their tests (roscore,
-# rospy, rosbag); libroslib-dev: the node finds its package's directory (ros::package).
+# rospy, rosbag); libroslib-dev: the node finds its package's directory (ros::package); catkin: the
+# node built in a catkin workspace against the installed library (ros.catkin_workspace).
 ros=(ros-core libroscpp-dev libroslib-dev libsensor-msgs-dev librosbag-storage-dev python3-rospy python3-rosbag
-     python3-sensor-msgs)
+     python3-sensor-msgs catkin)
 $SUDO apt-get install -y -q --no-install-recommends "${ros[@]}"
