@@ -28,3 +28,15 @@ if(TARGET trussseg_learn_plugin)
   set_target_properties(trussseg_learn_plugin PROPERTIES INSTALL_RPATH_USE_LINK_PATH TRUE)
   install(TARGETS trussseg_learn_plugin LIBRARY DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT cli)
 endif()
+
+# A Debian package of both components (`cpack -G DEB` in the build directory; install.deb tests it):
+# prefix /usr, dependencies from the programs' shared libraries (dpkg-shlibdeps).
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME trussseg)
+set(CPACK_PACKAGE_VERSION ${PROJECT_VERSION})
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
+set(CPACK_PACKAGE_CONTACT "trussseg <trussseg@example.org>")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+include(CPack)

@@ -76,3 +76,6 @@ set_tests_properties(core.no_cli_includes PROPERTIES LABELS core)
 # The installed CMake package builds and runs a consumer outside the tree (find_package(trussseg CONFIG)).
 add_test(NAME install.find_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install.find_package PROPERTIES LABELS "install" TIMEOUT 300)
+# The Debian package (cpack -G DEB), unpacked into a scratch root, runs.
+add_test(NAME install.deb COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/deb.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(install.deb PROPERTIES LABELS "install" TIMEOUT 600)
