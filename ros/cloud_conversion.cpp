@@ -75,6 +75,30 @@ void read_xyz(const Cloud2& msg, const PointField* (&f)[3], float* (&out)[3]) {
   }
 }
 
+/// Element 0 of field `f` of every point as a float, into `out` (width * height floats).
+void read_scalar(const Cloud2& msg, const PointField& f, float* out) {
+  std::size_t i = 0;
+  for (std::uint32_t r = 0; r < msg.height; ++r) {
+    const std::uint8_t* p = msg.data.data() + std::size_t(r) * msg.row_step + f.offset;
+    for (std::uint32_t c = 0; c < msg.width; ++c, ++i, p += msg.point_step) {
+      auto get = [&](auto v) {
+        std::memcpy(&v, p, sizeof v);
+        out[i] = static_cast<float>(v);
+      };
+      switch (f.datatype) {
+        case PointField::INT8: get(std::int8_t{}); break;
+        case PointField::UINT8: get(std::uint8_t{}); break;
+        case PointField::INT16: get(std::int16_t{}); break;
+        case PointField::UINT16: get(std::uint16_t{}); break;
+        case PointField::INT32: get(std::int32_t{}); break;
+        case PointField::UINT32: get(std::uint32_t{}); break;
+        case PointField::FLOAT32: get(float{}); break;
+        default: get(double{}); break;
+      }
+    }
+  }
+}
+
 /// Calls f(point_index, point_bytes) for every point in row-major order.
 template <typename F>
 void for_each_point(const Cloud2& msg, F&& f) {
@@ -93,9 +117,35 @@ void check_pred_size(const Cloud2& msg, std::span<const std::uint8_t> pred) {
                      std::to_string(std::size_t(msg.width) * msg.height) + " points");
 }
 
+/// The byte of each output point where field `name` (one element of `datatype`, `size` bytes) goes:
+/// the input's own field of that name and type, written in place, else appended to the point. A
+/// field of that name and another type is dropped from the layout; its bytes stay as padding.
+std::int64_t place_field(CloudView& v, const char* name, std::uint8_t datatype, std::uint32_t size) {
+  std::int64_t offset = -1;
+  for (auto it = v.fields.begin(); it != v.fields.end();) {
+    if (it->name != name) {
+      ++it;
+    } else if (offset < 0 && it->datatype == datatype && it->count == 1) {
+      offset = it->offset;
+      ++it;
+    } else {
+      it = v.fields.erase(it);
+    }
+  }
+  if (offset >= 0) return offset;
+  PointField f;
+  f.name = name;
+  f.offset = v.point_step;
+  f.datatype = datatype;
+  f.count = 1;
+  v.fields.push_back(f);
+  v.point_step += size;
+  return f.offset;
+}
+
 }  // namespace
 
-PointCloud xyz_from_ros(const Cloud2& msg) {
+PointCloud xyz_from_ros(const Cloud2& msg, bool with_range) {
   check_layout(msg);
   PointCloud cloud;
   cloud.width = msg.width;
@@ -115,46 +165,81 @@ PointCloud xyz_from_ros(const Cloud2& msg) {
     out[k] = reinterpret_cast<float*>(field.bytes.data());
   }
   if (n) read_xyz(msg, f, out);
+  const PointField* range = with_range ? find_field(msg, "range") : nullptr;
+  if (range) {
+    Field& field = cloud.add_field({"range", ScalarKind::Float, 4, 1});
+    field.bytes.resize(n * sizeof(float));
+    if (n) read_scalar(msg, *range, reinterpret_cast<float*>(field.bytes.data()));
+  }
+  return cloud;
+}
+
+namespace {
+
+// The loop of CloudView::write_points, with the score's copy compiled in only where there is one:
+// a test per point would cost the analytical method's outputs time for nothing.
+template <bool kScore>
+void write_view(const CloudView& v, std::uint8_t* out) {
+  const std::uint32_t in_step = v.input->point_step;
+  for_each_point(*v.input, [&](std::size_t i, const std::uint8_t* p) {
+    if (v.selected_only && !v.pred[i]) return;
+    std::memcpy(out, p, in_step);
+    if (v.pred_offset >= 0) out[v.pred_offset] = v.pred[i];
+    if constexpr (kScore) std::memcpy(out + v.score_offset, &v.score[i], sizeof(float));
+    out += v.point_step;
+  });
+}
+
+}  // namespace
+
+PointCloud from_ros(const Cloud2& msg) {
+  check_layout(msg);
+  PointCloud cloud;
+  cloud.width = msg.width;
+  cloud.height = msg.height;
+  std::vector<const PointField*> in;
+  for (const auto& f : msg.fields) {
+    if (f.name.empty()) continue;
+    const std::string name = str(f.name);
+    if (cloud.has(name)) throw InputError("field '" + name + "' given twice");
+    const bool is_float = f.datatype == PointField::FLOAT32 || f.datatype == PointField::FLOAT64;
+    const bool is_signed = f.datatype == PointField::INT8 || f.datatype == PointField::INT16 ||
+                           f.datatype == PointField::INT32;
+    const FieldSpec spec{name, is_float ? ScalarKind::Float : is_signed ? ScalarKind::Int : ScalarKind::Uint,
+                         datatype_size(f.datatype), int(std::max<std::uint32_t>(f.count, 1))};
+    cloud.add_field(spec).bytes.resize(cloud.size() * std::size_t(spec.bytes_per_point()));
+    in.push_back(&f);
+  }
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    const std::size_t bytes = std::size_t(cloud.fields[k].spec.bytes_per_point());
+    std::uint8_t* out = cloud.fields[k].bytes.data();
+    for_each_point(msg, [&](std::size_t i, const std::uint8_t* p) { std::memcpy(out + i * bytes, p + in[k]->offset, bytes); });
+  }
   return cloud;
 }
 
 void CloudView::write_points(std::uint8_t* out) const {
-  const std::uint32_t in_step = input->point_step;
-  for_each_point(*input, [&](std::size_t i, const std::uint8_t* p) {
-    if (selected_only && !pred[i]) return;
-    std::memcpy(out, p, in_step);
-    if (pred_offset >= 0) out[pred_offset] = pred[i];
-    out += point_step;
-  });
+  if (score_offset >= 0) write_view<true>(*this, out);
+  else write_view<false>(*this, out);
 }
 
-CloudView with_pred(const Cloud2& msg, std::span<const std::uint8_t> pred) {
+CloudView with_pred(const Cloud2& msg, std::span<const std::uint8_t> pred, std::span<const float> score) {
   check_layout(msg);
   check_pred_size(msg, pred);
+  if (!score.empty() && score.size() != pred.size())
+    throw InputError("score has " + std::to_string(score.size()) + " values for " + std::to_string(pred.size()) +
+                     " points");
   CloudView v;
   v.input = &msg;
   v.pred = pred;
   v.width = msg.width;
   v.height = msg.height;
-  v.fields.reserve(msg.fields.size() + 1);
-  for (const auto& f : msg.fields) {
-    if (f.name != "pred") {
-      v.fields.push_back(f);
-    } else if (f.datatype == PointField::UINT8 && f.count == 1 && v.pred_offset < 0) {
-      v.pred_offset = f.offset;  // written in place
-      v.fields.push_back(f);
-    }  // a pred of another type is dropped from the layout; its bytes stay as padding
-  }
+  v.fields = msg.fields;
   v.point_step = msg.point_step;
-  if (v.pred_offset < 0) {
-    PointField f;
-    f.name = "pred";
-    f.offset = msg.point_step;
-    f.datatype = PointField::UINT8;
-    f.count = 1;
-    v.fields.push_back(f);
-    v.pred_offset = msg.point_step;
-    v.point_step = msg.point_step + 1;
+  v.pred_offset = place_field(v, "pred", PointField::UINT8, 1);
+  if (!score.empty()) {
+    v.score = score;
+    v.score_offset = place_field(v, "score", PointField::FLOAT32, 4);
   }
   return v;
 }

@@ -1,6 +1,6 @@
 #pragma once
 // sensor_msgs/PointCloud2 <-> trussseg::PointCloud, for the ROS node and the bag writer. Only
-// conversion lives here; segmentation is the core library's (through cli::make_segmenter).
+// conversion lives here; segmentation is the method library's (method::make_segmenter).
 //
 // A PointCloud2 is point-major (each point's fields side by side, point_step bytes apart, rows
 // row_step bytes apart); a trussseg::PointCloud is field-major. Reading copies x, y and z alone
@@ -59,7 +59,9 @@ using PointField = sensor_msgs::PointField_<MessageAllocator<void>>;
 /// kept, so organized clouds stay organized. Throws InputError with a one-line reason for a cloud
 /// that cannot be read: a missing or non-float x/y/z, a field outside point_step, row_step shorter
 /// than width * point_step, data shorter than height * row_step, big-endian data.
-PointCloud xyz_from_ros(const Cloud2& msg);
+/// With `with_range`, a `range` field of the message (any numeric type) comes along as F4, for
+/// the no-return rule that reads it (NoReturn::Zero).
+PointCloud xyz_from_ros(const Cloud2& msg, bool with_range = false);
 
 /// An output cloud made of an input cloud's points: its layout, and what to take from the input.
 /// roscpp publishes it as a sensor_msgs/PointCloud2 (the traits below) and serializes it straight
@@ -72,6 +74,8 @@ struct CloudView {
   std::uint32_t width = 0, height = 0, point_step = 0;
   bool selected_only = false;       ///< only the points whose pred is non-zero (else every point)
   std::int64_t pred_offset = -1;    ///< write pred at this byte of each output point (-1: no)
+  std::span<const float> score;     ///< per input point (with_pred of a method with scores)
+  std::int64_t score_offset = -1;   ///< write score (FLOAT32) at this byte of each output point (-1: no)
   std::size_t data_size() const { return std::size_t(width) * height * point_step; }
   /// Writes the output's data_size() bytes of points to `out`.
   void write_points(std::uint8_t* out) const;
@@ -81,7 +85,8 @@ struct CloudView {
 /// header, width and height; the other fields keep their bytes. An input `pred` field of one UINT8
 /// is overwritten in place, else the field is appended to each point (point_step grows by one).
 /// Throws InputError for a cloud xyz_from_ros refuses or a pred.size() other than width * height.
-CloudView with_pred(const Cloud2& msg, std::span<const std::uint8_t> pred);
+/// With `score` (one per point: a learned method's), a FLOAT32 `score` field too, the same way.
+CloudView with_pred(const Cloud2& msg, std::span<const std::uint8_t> pred, std::span<const float> score = {});
 
 /// The points whose pred is non-zero, every field kept, as an unorganized cloud (height 1) with
 /// the input's header.
@@ -89,6 +94,11 @@ CloudView select_points(const Cloud2& msg, std::span<const std::uint8_t> pred);
 
 /// The view as a message of its own (for tests and tools; the node publishes views).
 Cloud2 to_message(const CloudView& view);
+
+/// Every field of the message as a PCD field (same name, type and count, in message order; fields
+/// without a name are padding and dropped), WIDTH x HEIGHT kept: a recorded cloud as a PCD file.
+/// Throws InputError for a cloud xyz_from_ros's layout checks refuse or two fields of one name.
+PointCloud from_ros(const Cloud2& msg);
 
 /// Every field of `cloud` as a PointCloud2 (little-endian, dense rows, PCD field order), e.g. a
 /// simulated scan with its `label`. Throws InputError for what PointCloud2 cannot hold (64-bit

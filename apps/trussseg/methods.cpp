@@ -3,11 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 
-#include "learn_plugin.hpp"
-#include "trussseg/config/analytical_config_yaml.hpp"
 #include "trussseg/core/error.hpp"
-#include "trussseg/io/read_file.hpp"
-#include "trussseg/seg/analytical.hpp"
 
 namespace trussseg::cli {
 
@@ -17,6 +13,11 @@ void add_method_options(CLI::App& cmd, MethodOptions& o) {
       ->capture_default_str();
   cmd.add_option("--mode", o.mode, "analytical mode (default: the config's, else 'improved')");
   cmd.add_option("--config", o.config, "analytical YAML config (see configs/analytical/)");
+  cmd.add_option("--no-return", o.no_return,
+                 "which points are no returns: auto (NaN, and points at exactly the origin), nan (NaN only) or zero "
+                 "(auto's, and points whose range field is 0)")
+      ->check(CLI::IsMember({"auto", "nan", "zero"}))
+      ->capture_default_str();
   cmd.add_option("--model", o.learned.model_dir, "learned model directory (see models/)");
   cmd.add_option("--threshold", o.learned.threshold, "learned decision threshold: pr, roc or a value in [0,1]; evaluate takes several, "
                  "comma-separated (pr,roc), scored from one inference pass")
@@ -34,38 +35,21 @@ void add_method_options(CLI::App& cmd, MethodOptions& o) {
       ->capture_default_str();
 }
 
-namespace {
-
-AnalyticalConfig analytical_config(const MethodOptions& o) {
-  if (o.config.empty()) return analytical_config_for_mode(o.mode.empty() ? "improved" : o.mode);
-  // --mode with --config: the mode's preset is the base and the file's keys override it, exactly as
-  // if the file's own `mode:` key named that preset.
-  if (!o.mode.empty()) analytical_config_for_mode(o.mode);  // rejects an unknown mode before the file is read
-  return load_analytical_config(o.config, o.mode);
-}
-
-}  // namespace
-
-CloudSegmenter make_segmenter(const MethodOptions& o) {
-  if (o.learned.threshold.find(',') != std::string::npos)
-    throw InputError("--threshold: one threshold only (a comma-separated list is for evaluate)");
-  if (o.method == "learned") {
-    if (o.learned.model_dir.empty()) throw InputError("--model: required with --method learned");
-    if (!o.mode.empty() || !o.config.empty()) throw InputError("--mode/--config: only for --method analytical");
-    return learn_plugin("--method learned").make_learned_segmenter(o.learned);
+method::MethodSpec method_spec(const MethodOptions& o) {
+  method::MethodSpec s;
+  try {
+    s.method = method::parse_method(o.method);
+    s.no_return = parse_no_return(o.no_return);
+  } catch (const InputError& e) {
+    throw InputError(method::spelled(e.what(), kOptionNames));
   }
-  if (!o.learned.model_dir.empty()) throw InputError("--model: only for --method learned");
-  if (o.learned.points != 0) throw InputError("--points: only for --method learned");
-  if (!o.learned.precision.empty()) throw InputError("--precision: only for --method learned");
-  auto segmenter = std::make_shared<AnalyticalSegmenter>(analytical_config(o));
-  return [segmenter](const PointCloud& cloud) {
-    const auto points = cloud.positions();
-    AnalyticalResult result = segmenter->segment(points, cloud.width, cloud.height);
-    CloudDecision d;
-    d.pred = std::move(result.pred);
-    return d;
-  };
+  s.analytical.mode = o.mode;
+  s.analytical.config = o.config;
+  s.learned = o.learned;
+  return s;
 }
+
+CloudSegmenter make_segmenter(const MethodOptions& o) { return method::make_segmenter(method_spec(o), kOptionNames); }
 
 std::vector<std::string> evaluate_thresholds(MethodOptions& o) {
   std::vector<std::string> names;
@@ -89,13 +73,6 @@ std::vector<std::string> evaluate_thresholds(MethodOptions& o) {
   return names;
 }
 
-std::string method_variant(const MethodOptions& o) {
-  if (o.method == "learned")
-    return "learned/" + o.learned.model_dir + (o.learned.points > 0 ? ":points=" + std::to_string(o.learned.points) : "") +
-           (o.learned.votes > 0 ? ":votes=" + std::to_string(o.learned.votes) : "") +
-           (o.learned.precision.empty() ? "" : ":precision=" + o.learned.precision);
-  if (!o.config.empty()) return "analytical/" + o.config + (o.mode.empty() ? "" : ":" + o.mode);
-  return "analytical/" + (o.mode.empty() ? std::string("improved") : o.mode);
-}
+std::string method_variant(const MethodOptions& o) { return method::method_variant(method_spec(o)); }
 
 }  // namespace trussseg::cli

@@ -1,5 +1,5 @@
-// LearnedSegmenter: the learned methods through the same plugin the CLI loads
-// (include/trussseg/plugin/learn_plugin.hpp), found relative to this module's own file.
+// LearnedSegmenter: the learned methods through the method library (method::make_segmenter) and the
+// same plugin the CLI loads, found relative to this module's own file.
 #include <dlfcn.h>
 #include <pybind11/stl/filesystem.h>
 
@@ -9,7 +9,7 @@
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "trussseg/core/error.hpp"
-#include "trussseg/plugin/learn_plugin.hpp"
+#include "trussseg/method/make_segmenter.hpp"
 
 namespace trussseg::python {
 namespace {
@@ -27,22 +27,24 @@ std::filesystem::path plugin_file() {
 class PyLearnedSegmenter {
  public:
   PyLearnedSegmenter(const std::filesystem::path& model_dir, const std::string& threshold, const std::string& device,
-                     int points, int votes) {
-    plugin::LearnedOptions o;
-    o.model_dir = model_dir.string();
-    o.threshold = threshold;
-    o.device = device;
-    o.points = points;
-    o.votes = votes;
+                     int points, int votes, const std::string& no_return) {
+    method::MethodSpec spec;
+    spec.method = method::Method::Learned;
+    spec.learned.model_dir = model_dir.string();
+    spec.learned.threshold = threshold;
+    spec.learned.device = device;
+    spec.learned.points = points;
+    spec.learned.votes = votes;
+    spec.no_return = parse_no_return(no_return);
+    spec.plugin_file = plugin_file();
     if (points < 0) throw InputError("points: must be at least 0 (0 = the model's own)");
-    const plugin::LearnPlugin& p = plugin::load_learn_plugin("LearnedSegmenter", plugin_file());
     py::gil_scoped_release release;  // loading libtorch and the weights takes a while
-    segment_ = p.make_learned_segmenter(o);
+    segment_ = method::make_segmenter(spec);
   }
 
   py::array_t<std::uint8_t> segment(const py::handle& points) {
     const PointsInput in = points_input(points, "points");
-    plugin::CloudDecision d;
+    method::CloudDecision d;
     {
       py::gil_scoped_release release;
       // The plugin's interface takes a cloud: one copy of the points into its x y z fields.
@@ -60,7 +62,7 @@ class PyLearnedSegmenter {
   py::object last_score() const { return last_score_; }
 
  private:
-  plugin::CloudSegmenter segment_;
+  method::CloudSegmenter segment_;
   std::mutex mutex_;
   py::object last_score_ = py::none();
 };
@@ -74,10 +76,11 @@ learned` (libtorch is loaded on first use only).
 
 threshold: "pr", "roc" (the model's chosen thresholds) or a number in [0, 1]; device: "cpu" or
 "cuda[:N]"; points: samples per scan (0 = the model's own); votes: passes averaged per scan (0 =
-the model's own). Raises ValueError for a bad model directory or option, or when this build has no
+the model's own); no_return: as for AnalyticalSegmenter. Raises ValueError for a bad model directory or option, or when this build has no
 libtorch.)doc")
-      .def(py::init<const std::filesystem::path&, const std::string&, const std::string&, int, int>(), py::arg("model_dir"),
-           py::arg("threshold") = "pr", py::arg("device") = "cpu", py::arg("points") = 0, py::arg("votes") = 0)
+      .def(py::init<const std::filesystem::path&, const std::string&, const std::string&, int, int, const std::string&>(),
+           py::arg("model_dir"), py::arg("threshold") = "pr", py::arg("device") = "cpu", py::arg("points") = 0,
+           py::arg("votes") = 0, py::arg("no_return") = "auto")
       .def("segment", &PyLearnedSegmenter::segment, py::arg("points"),
            R"doc(Segments one cloud given as for AnalyticalSegmenter.segment; returns the uint8 mask of shape
 (N,) or (H, W). The scores are in last_score. The GIL is released while the model runs.)doc")
