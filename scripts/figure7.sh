@@ -138,7 +138,9 @@ text = [f"# Figure 7 on the {described}: mean IoU of the learned models (structu
         "| model | features | test set | rule | threshold | votes | mean IoU % | pooled IoU % | worlds (IoU range) | mean F1 % | paper mean IoU % | scans | median ms/scan | peak RSS MB |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
 for r in rows:
-    text.append(f"| {r['model']} | {r['features']} | {r['set']} | {r['rule']} | {r['threshold']:.3f} | {r['votes']} | "
+    # PTv3 decides by argmax (score > 0.5) whatever the rule: its rows differ in nothing else.
+    shown = "argmax" if r["model"] == "ptv3" else f"{r['threshold']:.3f}"
+    text.append(f"| {r['model']} | {r['features']} | {r['set']} | {r['rule']} | {shown} | {r['votes']} | "
                 f"{r['iou']:.2f} | {r['pooled']:.2f} | {r['worlds']} ({r['wmin']:.2f}–{r['wmax']:.2f}) | {r['f1']:.2f} | "
                 f"{r['paper'] or '-'} | {r['clouds']} | {r['latency']:.0f} | {r['rss']:.0f} |")
 md = "\n".join(text) + "\n"
