@@ -34,7 +34,8 @@ find_library(LZF_LIBRARY lzf REQUIRED)
 
 # ---------------------------------------------------------------- libraries, one per room
 # New files in a room's folders are picked up without editing these lists.
-#  trussseg_core   (trussseg::core)   point types, segmentation, metrics: Eigen, nanoflann, TBB only.
+#  trussseg_core   (trussseg::core)   point types, segmentation, faces and the face map, metrics:
+#                                     Eigen, nanoflann, TBB only.
 #                                     What a Python module or a ROS node links to segment.
 #  trussseg_io     (trussseg::io)     PCD, PLY and PNG files, atomic writes (liblzf, libpng)
 #  trussseg_config (trussseg::config) the analytical config as YAML, strict YAML key checks (yaml-cpp)
@@ -42,7 +43,7 @@ find_library(LZF_LIBRARY lzf REQUIRED)
 #  trussseg_eval   (trussseg::eval)   rendering and evaluation reports (JSON)
 #  trussseg_learn  (trussseg::learn)  learned methods (libtorch), below
 #  trussseg::all                      every room but learn: the CLI, tests and benchmarks
-file(GLOB_RECURSE TRUSSSEG_CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp src/seg/*.cpp)
+file(GLOB_RECURSE TRUSSSEG_CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp src/seg/*.cpp src/faces/*.cpp src/map/*.cpp)
 list(APPEND TRUSSSEG_CORE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/eval/metrics.cpp)
 file(GLOB_RECURSE TRUSSSEG_IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
 file(GLOB_RECURSE TRUSSSEG_CONFIG_SOURCES CONFIGURE_DEPENDS src/config/*.cpp)
@@ -63,7 +64,7 @@ target_include_directories(trussseg_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
 target_link_libraries(trussseg_core PUBLIC Eigen3::Eigen TBB::tbb PRIVATE nanoflann::nanoflann)
 target_include_directories(trussseg_io PRIVATE ${LZF_INCLUDE_DIR})
-target_link_libraries(trussseg_io PUBLIC trussseg_core PRIVATE PNG::PNG ${LZF_LIBRARY})
+target_link_libraries(trussseg_io PUBLIC trussseg_core PRIVATE PNG::PNG ${LZF_LIBRARY} nlohmann_json::nlohmann_json)
 target_link_libraries(trussseg_config PUBLIC trussseg_core PRIVATE trussseg_io yaml-cpp)
 target_link_libraries(trussseg_sim PUBLIC trussseg_core trussseg_io PRIVATE trussseg_config embree yaml-cpp nlohmann_json::nlohmann_json)
 target_link_libraries(trussseg_eval PUBLIC trussseg_core trussseg_io nlohmann_json::nlohmann_json)
