@@ -1,0 +1,91 @@
+#include "trussseg/io/face_map_file.hpp"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <unordered_map>
+
+#include "trussseg/core/error.hpp"
+#include "trussseg/io/atomic_file.hpp"
+#include "trussseg/io/read_file.hpp"
+
+namespace trussseg {
+namespace {
+
+constexpr const char* kFormat = "trussseg-face-map";
+
+nlohmann::json vec(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
+
+Eigen::Vector3f read_vec(const nlohmann::json& j, const char* key, const std::string& where) {
+  const auto& a = j.at(key);
+  if (!a.is_array() || a.size() != 3) throw InputError(where + ": '" + key + "' must be an array of 3 numbers");
+  Eigen::Vector3f v(a[0].get<float>(), a[1].get<float>(), a[2].get<float>());
+  if (!v.allFinite()) throw InputError(where + ": '" + key + "' is not finite");
+  return v;
+}
+
+float read_length(const nlohmann::json& j, const char* key, const std::string& where) {
+  const float v = j.at(key).get<float>();
+  if (!std::isfinite(v) || v < 0) throw InputError(where + ": '" + key + "' must be a finite number >= 0");
+  return v;
+}
+
+}  // namespace
+
+void write_face_map_json(const FaceMap& map, const std::filesystem::path& path) {
+  // Bar ids renumbered 0.. in order of first face, so a file's ids are small and stable.
+  std::unordered_map<std::int32_t, std::int32_t> bar;
+  nlohmann::json faces = nlohmann::json::array();
+  for (const MapFace& f : map.faces()) {
+    std::int32_t b = -1;
+    if (f.bar >= 0) b = bar.emplace(f.bar, std::int32_t(bar.size())).first->second;
+    faces.push_back({{"centre", vec(f.centre)}, {"normal", vec(f.normal)}, {"axis", vec(f.axis)},
+                     {"width", f.width}, {"length", f.length}, {"residual", f.residual}, {"views", f.views},
+                     {"points", f.points}, {"bar", b}, {"shape", f.shape == FaceShape::Curved ? "curved" : "planar"}});
+  }
+  const nlohmann::json j{{"format", kFormat}, {"version", 1}, {"scans", map.scans()}, {"faces", faces}};
+  write_file_atomically(path, [&](std::ostream& out) { out << j.dump(1) << "\n"; });
+}
+
+FaceMapFile read_face_map_json(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(read_text_file(path, "face map"));
+  } catch (const nlohmann::json::exception&) {
+    throw InputError(name + ": not a JSON file");
+  }
+  if (!j.is_object() || j.value("format", "") != kFormat || j.value("version", 0) != 1)
+    throw InputError(name + ": not a trussseg face map (format '" + kFormat + "', version 1)");
+  FaceMapFile out;
+  try {
+    out.scans = j.at("scans").get<std::size_t>();
+    const auto& faces = j.at("faces");
+    if (!faces.is_array()) throw InputError(name + ": 'faces' must be an array");
+    for (std::size_t i = 0; i < faces.size(); ++i) {
+      const std::string where = name + ": face " + std::to_string(i);
+      const auto& f = faces[i];
+      MapFace m;
+      m.centre = read_vec(f, "centre", where);
+      m.normal = read_vec(f, "normal", where);
+      m.axis = read_vec(f, "axis", where);
+      if (std::abs(m.normal.norm() - 1) > 1e-3f || std::abs(m.axis.norm() - 1) > 1e-3f)
+        throw InputError(where + ": 'normal' and 'axis' must be unit vectors");
+      m.width = read_length(f, "width", where);
+      m.length = read_length(f, "length", where);
+      m.residual = read_length(f, "residual", where);
+      m.views = f.at("views").get<std::uint32_t>();
+      m.points = f.at("points").get<std::uint64_t>();
+      m.bar = f.at("bar").get<std::int32_t>();
+      if (m.bar < -1 || std::size_t(m.bar) > faces.size()) throw InputError(where + ": 'bar' out of range");
+      const std::string shape = f.at("shape").get<std::string>();
+      if (shape != "planar" && shape != "curved") throw InputError(where + ": 'shape' must be planar or curved");
+      m.shape = shape == "curved" ? FaceShape::Curved : FaceShape::Planar;
+      out.faces.push_back(m);
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(name + ": a missing or mistyped value (" + std::string(e.what()) + ")");
+  }
+  return out;
+}
+
+}  // namespace trussseg
