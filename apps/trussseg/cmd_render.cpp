@@ -21,6 +21,7 @@ struct RenderArgs {
   std::string size = "1280,960";
   std::string label_field = "label";
   std::string pred_field = "pred";
+  std::string instance_field = "face";
   std::string up = "auto";
   float radius = 1.5f;
   bool plain = false;
@@ -43,12 +44,14 @@ void add_render_command(CLI::App& app) {
       app.add_subcommand("render", "Draw a cloud into a PNG, coloured by label, prediction, confusion or height");
   cmd->add_option("cloud", args->cloud, "Input PCD file")->required();
   cmd->add_option("-o,--out", args->out, "Output PNG file (written atomically)")->required();
-  cmd->add_option("--color", args->color, "label | pred | confusion (TP green, FP red, FN blue, TN grey) | height")
+  cmd->add_option("--color", args->color, "label | pred | confusion (TP green, FP red, FN blue, TN grey) | height | instance (one colour per face or bar)")
       ->capture_default_str();
   cmd->add_option("--view", args->view, "perspective | top | side")->capture_default_str();
   cmd->add_option("--size", args->size, "Image size W,H in pixels")->capture_default_str();
   cmd->add_option("--label-field", args->label_field, "Ground-truth field (> 0 = structure)")->capture_default_str();
   cmd->add_option("--pred-field", args->pred_field, "Prediction field (>= 0.5 = structure)")->capture_default_str();
+  cmd->add_option("--instance-field", args->instance_field, "Instance field of --color instance (face, bar)")
+      ->capture_default_str();
   cmd->add_option("--up", args->up,
                   "Up axis of the cloud: auto (normal of the terrain plane) | x | y | z | -x | -y | -z")
       ->capture_default_str();
@@ -66,6 +69,7 @@ void add_render_command(CLI::App& app) {
     parse_size(args->size, o);
     o.label_field = args->label_field;
     o.pred_field = args->pred_field;
+    o.instance_field = args->instance_field;
     o.up = parse_up_axis(args->up);
     o.point_radius_px = args->radius;
     const PointCloud cloud = read_pcd(args->cloud);

@@ -21,6 +21,8 @@ void add_evaluate_command(CLI::App& app);  // cmd_evaluate.cpp
 void add_tune_command(CLI::App& app);      // cmd_tune.cpp
 void add_train_command(CLI::App& app);     // cmd_train.cpp
 void add_verify_command(CLI::App& app);    // cmd_verify.cpp
+void add_faces_command(CLI::App& app);     // cmd_faces.cpp
+void add_map_command(CLI::App& app);       // cmd_map.cpp
 
 /// `-o,--out`: the one name of every output of every subcommand and tool. `old_name` (e.g.
 /// "--output"), when given, is the option's former spelling: still accepted for one release, but

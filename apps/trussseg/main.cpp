@@ -31,6 +31,8 @@ int main(int argc, char** argv) {
   add_tune_command(app);
   add_train_command(app);
   add_verify_command(app);
+  add_faces_command(app);
+  add_map_command(app);
 
   refuse_signed_unsigned(app);
 

@@ -39,6 +39,21 @@ Rgb ramp(float t) {
   return c;
 }
 
+// Instance ids: golden-ratio steps round the hue circle, so neighbouring ids differ most.
+Rgb instance_colour(std::uint64_t id) {
+  const float h = std::fmod(0.618034f * float(id % 100000), 1.0f) * 6.0f;
+  const float f = h - std::floor(h);
+  const float v = 230, lo = 60, up = lo + (v - lo) * f, down = v - (v - lo) * f;
+  switch (int(h)) {
+    case 0: return {v, up, lo};
+    case 1: return {down, v, lo};
+    case 2: return {lo, v, up};
+    case 3: return {lo, down, v};
+    case 4: return {up, lo, v};
+    default: return {v, lo, down};
+  }
+}
+
 float percentile(std::vector<float> v, float q) {
   if (v.empty()) return 0.0f;
   const std::size_t k = std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<float>(v.size() - 1)));
@@ -186,6 +201,7 @@ void annotate_render(RgbImage& img, const PointCloud& cloud, const RenderOptions
       legend = {{kTruePositive, "TP"}, {kFalsePositive, "FP"}, {kFalseNegative, "FN"}, {kTrueNegative, "TN"}};
       break;
     case RenderColor::Height: legend = {{ramp(0), "low"}, {ramp(0.5f), "height"}, {ramp(1), "high"}}; break;
+    case RenderColor::Instance: legend = {{instance_colour(0), o.instance_field}, {kBackground, "none"}}; break;
   }
   int lx = x;
   const int ly = img.height - 3 * s - 7 * s;
@@ -202,7 +218,8 @@ RenderColor parse_render_color(const std::string& name, const std::string& what)
   if (name == "pred") return RenderColor::Pred;
   if (name == "confusion") return RenderColor::Confusion;
   if (name == "height") return RenderColor::Height;
-  throw InputError(what + ": '" + name + "' is not one of label, pred, confusion, height");
+  if (name == "instance") return RenderColor::Instance;
+  throw InputError(what + ": '" + name + "' is not one of label, pred, confusion, height, instance");
 }
 
 RenderView parse_render_view(const std::string& name, const std::string& what) {
@@ -267,6 +284,9 @@ RgbImage render_cloud(const PointCloud& cloud, const RenderOptions& o) {
   if ((o.color == RenderColor::Pred || o.color == RenderColor::Confusion) && !pred)
     throw InputError("cloud has no prediction field '" + o.pred_field + "' (needed by --color " +
                      (o.color == RenderColor::Pred ? "pred" : "confusion") + ")");
+  const Field* instance = cloud.find(o.instance_field);
+  if (o.color == RenderColor::Instance && !instance)
+    throw InputError("cloud has no instance field '" + o.instance_field + "' (needed by --color instance)");
 
   const auto all = cloud.positions();
   require_coordinates_in_range(all);
@@ -372,6 +392,11 @@ RgbImage render_cloud(const PointCloud& cloud, const RenderOptions& o) {
         c = truth ? (guess ? kTruePositive : kFalseNegative) : (guess ? kFalsePositive : kTrueNegative);
         break;
       case RenderColor::Height: c = ramp((pts[i].dot(fr.up) - hmin) / (hmax - hmin)); break;
+      case RenderColor::Instance: {
+        const double id = instance->get(src);
+        c = id >= 0 ? instance_colour(std::uint64_t(id)) : kBackground;
+        break;
+      }
     }
     const float t = dfar > dnear ? std::clamp((p.z() - dnear) / (dfar - dnear), 0.0f, 1.0f) : 0.0f;
     const float shade = 1.0f - 0.45f * t;

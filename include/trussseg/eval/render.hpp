@@ -13,6 +13,7 @@ enum class RenderColor {
   Pred,       ///< prediction (pred > 0 = structure), same palette
   Confusion,  ///< needs both fields: TP green, FP red, FN blue, TN grey
   Height,     ///< height along the up axis through a blue-green-yellow-red ramp
+  Instance,   ///< one colour per value of instance_field (>= 0; a face or bar id), background grey-green
 };
 enum class RenderView {
   Perspective,  ///< oblique, 30 deg above the horizon, looking at the median point
@@ -27,6 +28,7 @@ struct RenderOptions {
   int height = 960;
   std::string label_field = "label";
   std::string pred_field = "pred";
+  std::string instance_field = "face";  ///< for RenderColor::Instance
   /// Disc radius in pixels. 1.5 (a 3-pixel disc) closes the gaps between neighbouring returns of
   /// a 512-step scan at the default size without smearing thin bars.
   float point_radius_px = 1.5f;
@@ -53,7 +55,7 @@ struct RenderAnnotation {
 void annotate_render(RgbImage& image, const PointCloud& cloud, const RenderOptions& options,
                      const RenderAnnotation& annotation);
 
-/// "label" | "pred" | "confusion" | "height"; throws InputError naming `what`.
+/// "label" | "pred" | "confusion" | "height" | "instance"; throws InputError naming `what`.
 RenderColor parse_render_color(const std::string& name, const std::string& what = "--color");
 /// "perspective" | "top" | "side"; throws InputError naming `what`.
 RenderView parse_render_view(const std::string& name, const std::string& what = "--view");
