@@ -84,8 +84,10 @@ bool set_parameter(Options& o, const std::string& kv) {
   else if (k == "curvature") f.growing.curvature_threshold = v;
   else if (k == "merge_angle_deg") f.merge_angle_deg = v;
   else if (k == "merge_distance") f.merge_distance = v;
+  else if (k == "merge_residual_ratio") f.merge_residual_ratio = v;
   else if (k == "min_cluster") f.growing.min_cluster_size = int(v);
   else if (k == "footprint_share") f.fit.footprint_share = v;
+  else if (k == "fit_smoothed") f.fit_smoothed = v != 0;
   else if (k == "split") f.split_junctions = v != 0;
   else if (k == "junction_ratio") f.junction_ratio = v;
   else if (k == "attach_distance") f.attach_distance = v;
@@ -234,6 +236,14 @@ nlohmann::json run_map(const Options& o, const SceneSpec& spec, const Analytical
       }
       ++copies[at];
       position_cm.push_back(100.0 * best);
+      if (std::getenv("MAPDEBUG") && at < 400) {
+        const TruthFace& tf = w.truth[at];
+        const Eigen::Vector3f d = m.centre - tf.centre;
+        std::fprintf(stderr, "truth %zu L %.2f | along %.3f across %.3f plane %.3f ang %.1f w %.3f l %.2f views %u pts %lu\n", at,
+                     tf.length, tf.axis.dot(d), tf.normal.cross(tf.axis).dot(d), tf.normal.dot(d),
+                     std::acos(std::min(1.0f, tf.normal.dot(m.normal))) * kDeg, m.width, m.length, m.views,
+                     (unsigned long)m.points);
+      }
     }
     std::size_t seen = 0, once = 0, twice = 0;
     for (std::size_t l = 1; l < w.truth.size(); ++l) {

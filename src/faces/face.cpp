@@ -54,7 +54,6 @@ Face fit_face(std::span<const Eigen::Vector3f> points, std::span<const std::int3
   f.width = std::max(0.0f, spread - config.footprint_share * footprint);
   f.length = hi - lo;
   f.centre = mean.cast<float>() + f.axis * (0.5f * (lo + hi));
-  f.shape = f.residual > config.curved_spread * std::max(f.width, 1e-3f) ? FaceShape::Curved : FaceShape::Planar;
   return f;
 }
 

@@ -1,5 +1,7 @@
 #include "trussseg/faces/face_instances.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
 #include <cmath>
 #include <deque>
@@ -17,7 +19,7 @@ void validate(const FaceInstancesConfig& c) {
   if (!(c.attach_distance >= 0)) throw InputError("faces attach_distance: must be >= 0");
   if (c.attach_passes < 0 || c.attach_passes > 100) throw InputError("faces attach_passes: must be in [0, 100]");
   if (c.min_face_points < 3) throw InputError("faces min_face_points: must be >= 3");
-  if (!(c.fit.curved_spread > 0)) throw InputError("faces curved_spread: must be > 0");
+  if (!(c.curved_normal_deg > 0)) throw InputError("faces curved_normal_deg: must be > 0");
   if (!(c.fit.footprint_share >= 0) || !(c.fit.beam_divergence_deg >= 0) || !(c.fit.beam_exit_diameter >= 0))
     throw InputError("faces footprint_share / beam_divergence_deg / beam_exit_diameter: must be >= 0");
 }
@@ -117,32 +119,58 @@ std::vector<std::pair<std::int32_t, std::int32_t>> touching_faces(const Neighbou
   return pairs;
 }
 
+/// Point moments of a region: enough to fit the plane of a union of regions in O(1).
+struct Moments {
+  double n = 0;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  Moments& operator+=(const Moments& o) {
+    n += o.n, sum += o.sum, outer += o.outer;
+    return *this;
+  }
+  /// Unit normal and RMS distance of the least-squares plane.
+  std::pair<Eigen::Vector3d, double> plane() const {
+    const Eigen::Vector3d mean = sum / n;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(outer / n - mean * mean.transpose());
+    return {eig.eigenvectors().col(0), std::sqrt(std::max(0.0, eig.eigenvalues()[0]))};
+  }
+};
+
 /// Step 2b: touching regions in one plane joined. Region growing with a curvature stop cuts a
-/// close face wherever a row of noisy normals crosses it; the pieces are coplanar. (So are the
-/// faces of bars meeting at a node, which step 3 takes apart again.)
+/// close face wherever a row of noisy normals crosses it, and a face seen at a slant has normals
+/// biased towards the rays, by 10 deg and more from piece to piece; but one plane still fits the
+/// pieces as closely as each of them. (So it does the faces of bars meeting at a node, which
+/// step 3 takes apart again.) A box's corner fails the test: a plane through two perpendicular
+/// faces misses their points by a quarter width.
 std::vector<std::vector<std::int32_t>> merge_coplanar(std::span<const Eigen::Vector3f> points, Regions regions,
                                                       const NeighbourLists& lists, const FaceInstancesConfig& c) {
-  const Eigen::Vector3f eye = c.normals.viewpoint;
-  std::vector<Face> fits;
-  for (const auto& r : regions.clusters) fits.push_back(fit_face(points, r, eye, c.fit, true));
-  std::vector<std::int32_t> parent(fits.size());
+  std::vector<Moments> moments(regions.clusters.size());
+  for (std::size_t r = 0; r < moments.size(); ++r)
+    for (const auto i : regions.clusters[r]) {
+      const Eigen::Vector3d p = points[std::size_t(i)].cast<double>();
+      moments[r].n += 1, moments[r].sum += p, moments[r].outer.noalias() += p * p.transpose();
+    }
+  std::vector<std::int32_t> parent(moments.size());
   for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = std::int32_t(i);
   auto root = [&](std::int32_t i) {
     while (parent[std::size_t(i)] != i) i = parent[std::size_t(i)] = parent[std::size_t(parent[std::size_t(i)])];
     return i;
   };
-  const float cos_max = std::cos(c.merge_angle_deg * kPi / 180);
+  const double cos_max = std::cos(c.merge_angle_deg * kPi / 180);
   for (const auto& [a, b] : touching_faces(lists, regions.label)) {
-    const Face& fa = fits[std::size_t(a)];
-    const Face& fb = fits[std::size_t(b)];
-    if (std::abs(fa.normal.dot(fb.normal)) < cos_max) continue;
-    if (std::abs(fa.normal.dot(fb.centre) + fa.offset()) > c.merge_distance ||
-        std::abs(fb.normal.dot(fa.centre) + fb.offset()) > c.merge_distance)
-      continue;
-    parent[std::size_t(root(a))] = root(b);
+    const std::int32_t ra = root(a), rb = root(b);
+    if (ra == rb) continue;
+    const auto [na, ea] = moments[std::size_t(ra)].plane();
+    const auto [nb, eb] = moments[std::size_t(rb)].plane();
+    if (std::abs(na.dot(nb)) < cos_max) continue;
+    Moments both = moments[std::size_t(ra)];
+    both += moments[std::size_t(rb)];
+    if (both.plane().second > c.merge_residual_ratio * std::max(ea, eb) + c.merge_distance) continue;
+    parent[std::size_t(ra)] = rb;
+    moments[std::size_t(rb)] = both;
   }
-  std::vector<std::vector<std::int32_t>> groups(fits.size());
-  for (std::size_t r = 0; r < fits.size(); ++r) {
+  std::vector<std::vector<std::int32_t>> groups(moments.size());
+  for (std::size_t r = 0; r < moments.size(); ++r) {
     auto& g = groups[std::size_t(root(std::int32_t(r)))];
     g.insert(g.end(), regions.clusters[r].begin(), regions.clusters[r].end());
   }
@@ -159,12 +187,12 @@ std::vector<std::vector<std::int32_t>> split_strips(std::span<const Eigen::Vecto
   const float size = point_spacing(points, region, lists);
   const Eigen::Vector3f across = fit.across();
   // The strips' directions: the face's long axis, or for a compact region (a cross of equal
-  // strips has no principal axis) the turn every 15 deg that makes the strips narrowest.
+  // strips has no principal axis) the turn every 7.5 deg that makes the strips narrowest.
   float best_angle = 0;
   if (fit.length < 3 * fit.width) {
     double best = INFINITY;
-    for (int k = 0; k < 6; ++k) {
-      const float a = float(k) * kPi / 12;
+    for (int k = 0; k < 12; ++k) {
+      const float a = float(k) * kPi / 24;
       const Eigen::Vector3f u = std::cos(a) * fit.axis + std::sin(a) * across;
       const Raster r(points, region, fit.centre, u, fit.normal.cross(u), size);
       double sum = 0;
@@ -260,6 +288,19 @@ void reassign_to_nearest_plane(std::span<const Eigen::Vector3f> points, std::spa
   }
 }
 
+/// Mean angle (deg) between the points' normals and `n`.
+float normal_spread_deg(const Normals& normals, std::span<const std::int32_t> members, const Eigen::Vector3f& n) {
+  double sum = 0;
+  std::size_t count = 0;
+  for (const auto i : members) {
+    const Eigen::Vector3f& m = normals.normal[std::size_t(i)];
+    if (!m.allFinite()) continue;
+    sum += std::acos(std::min(1.0f, std::abs(m.dot(n))));
+    ++count;
+  }
+  return count ? float(sum / double(count)) * 180 / kPi : 0.0f;
+}
+
 }  // namespace
 
 FaceInstances segment_faces(std::span<const Eigen::Vector3f> points, std::span<const std::uint8_t> mask, int width,
@@ -312,8 +353,12 @@ FaceInstances segment_faces(std::span<const Eigen::Vector3f> points, std::span<c
   std::vector<std::vector<std::int32_t>> members(out.faces.size());
   for (const auto i : structure)
     if (out.face[std::size_t(i)] >= 0) members[std::size_t(out.face[std::size_t(i)])].push_back(i);
-  for (std::size_t f = 0; f < members.size(); ++f)
-    out.faces[f] = fit_face(measured, members[f], eye, config.fit);
+  for (std::size_t f = 0; f < members.size(); ++f) {
+    out.faces[f] = fit_face(config.fit_smoothed ? points : measured, members[f], eye, config.fit);
+    out.faces[f].shape = normal_spread_deg(normals, members[f], out.faces[f].normal) > config.curved_normal_deg
+                             ? FaceShape::Curved
+                             : FaceShape::Planar;
+  }
   out.bars = group_faces_into_bars(out.faces, touching_faces(lists, out.face), config.bars);
   out.bar.assign(points.size(), -1);
   for (std::size_t i = 0; i < points.size(); ++i)

@@ -13,7 +13,13 @@ namespace {
 
 constexpr const char* kFormat = "trussseg-face-map";
 
-nlohmann::json vec(const Eigen::Vector3f& v) { return {v.x(), v.y(), v.z()}; }
+// Written to 0.1 mm (positions, sizes) and 1e-5 (unit vectors): far below what a scan resolves,
+// and the shortest-float printing then writes a few digits where it would write nine.
+// (In double: JSON numbers are doubles, and a float's widening prints all its binary digits.)
+double rounded(float v, double per_unit) { return std::round(double(v) * per_unit) / per_unit; }
+nlohmann::json vec(const Eigen::Vector3f& v, double per_unit) {
+  return {rounded(v.x(), per_unit), rounded(v.y(), per_unit), rounded(v.z(), per_unit)};
+}
 
 Eigen::Vector3f read_vec(const nlohmann::json& j, const char* key, const std::string& where) {
   const auto& a = j.at(key);
@@ -38,12 +44,13 @@ void write_face_map_json(const FaceMap& map, const std::filesystem::path& path) 
   for (const MapFace& f : map.faces()) {
     std::int32_t b = -1;
     if (f.bar >= 0) b = bar.emplace(f.bar, std::int32_t(bar.size())).first->second;
-    faces.push_back({{"centre", vec(f.centre)}, {"normal", vec(f.normal)}, {"axis", vec(f.axis)},
-                     {"width", f.width}, {"length", f.length}, {"residual", f.residual}, {"views", f.views},
+    faces.push_back({{"centre", vec(f.centre, 1e4)}, {"normal", vec(f.normal, 1e5)}, {"axis", vec(f.axis, 1e5)},
+                     {"width", rounded(f.width, 1e4)}, {"length", rounded(f.length, 1e4)},
+                     {"residual", rounded(f.residual, 1e4)}, {"views", f.views},
                      {"points", f.points}, {"bar", b}, {"shape", f.shape == FaceShape::Curved ? "curved" : "planar"}});
   }
   const nlohmann::json j{{"format", kFormat}, {"version", 1}, {"scans", map.scans()}, {"faces", faces}};
-  write_file_atomically(path, [&](std::ostream& out) { out << j.dump(1) << "\n"; });
+  write_file_atomically(path, [&](std::ostream& out) { out << j.dump() << "\n"; });
 }
 
 FaceMapFile read_face_map_json(const std::filesystem::path& path) {

@@ -1,6 +1,5 @@
 #include "trussseg/sim/face_truth.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -28,35 +27,33 @@ std::vector<TruthFace> truth_faces(const TriangleMesh& mesh) {
     TruthFace& f = out[l];
     f.present = true;
     f.normal = area_normal[l].normalized().cast<float>();
-    // Principal in-plane axis of the distinct vertices (a rectangle's four corners: its axes; the
-    // six corners of its two triangles weigh one diagonal twice and tilt the axis).
+    // The rectangle: of the directions between consecutive vertices (the mesh builders list a
+    // face's corners in order), the one whose bounding
+    // rectangle is smallest (a rectangle's own sides; a principal axis is arbitrary for a square).
     std::sort(verts[l].begin(), verts[l].end());
     verts[l].erase(std::unique(verts[l].begin(), verts[l].end()), verts[l].end());
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto v : verts[l]) mean += mesh.vertices[std::size_t(v)].cast<double>();
-    mean /= double(verts[l].size());
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    const Eigen::Vector3d n = f.normal.cast<double>();
-    for (const auto v : verts[l]) {
-      Eigen::Vector3d d = mesh.vertices[std::size_t(v)].cast<double>() - mean;
-      d -= n * n.dot(d);
-      cov += d * d.transpose();
+    float best_area = INFINITY;
+    for (std::size_t k = 0; k + 1 < verts[l].size(); ++k) {
+      Eigen::Vector3f axis = mesh.vertices[std::size_t(verts[l][k + 1])] - mesh.vertices[std::size_t(verts[l][k])];
+      axis -= f.normal * f.normal.dot(axis);
+      if (axis.norm() < 1e-6f) continue;
+      axis.normalize();
+      const Eigen::Vector3f across = f.normal.cross(axis);
+      float lo_a = INFINITY, hi_a = -INFINITY, lo_b = INFINITY, hi_b = -INFINITY;
+      for (const auto v : verts[l]) {
+        const Eigen::Vector3f& p = mesh.vertices[std::size_t(v)];
+        lo_a = std::min(lo_a, axis.dot(p)), hi_a = std::max(hi_a, axis.dot(p));
+        lo_b = std::min(lo_b, across.dot(p)), hi_b = std::max(hi_b, across.dot(p));
+      }
+      if ((hi_a - lo_a) * (hi_b - lo_b) >= best_area) continue;
+      best_area = (hi_a - lo_a) * (hi_b - lo_b);
+      f.axis = axis, f.length = hi_a - lo_a, f.width = hi_b - lo_b;
+      const float depth = f.normal.dot(mesh.vertices[std::size_t(verts[l][0])]);
+      f.centre = axis * (0.5f * (lo_a + hi_a)) + across * (0.5f * (lo_b + hi_b)) + f.normal * depth;
     }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-    f.axis = eig.eigenvectors().col(2).cast<float>().normalized();
-    const Eigen::Vector3f across = f.normal.cross(f.axis);
-    float lo_a = INFINITY, hi_a = -INFINITY, lo_b = INFINITY, hi_b = -INFINITY;
-    for (const auto v : verts[l]) {
-      const Eigen::Vector3f d = mesh.vertices[std::size_t(v)] - mean.cast<float>();
-      lo_a = std::min(lo_a, f.axis.dot(d)), hi_a = std::max(hi_a, f.axis.dot(d));
-      lo_b = std::min(lo_b, across.dot(d)), hi_b = std::max(hi_b, across.dot(d));
-    }
-    f.length = hi_a - lo_a;
-    f.width = hi_b - lo_b;
-    f.centre = mean.cast<float>() + f.axis * (0.5f * (lo_a + hi_a)) + across * (0.5f * (lo_b + hi_b));
     if (f.width > f.length) {  // a short face (an end cap): the longer side is the axis
       std::swap(f.width, f.length);
-      f.axis = across;
+      f.axis = f.normal.cross(f.axis);
     }
   }
   return out;

@@ -10,7 +10,8 @@ namespace trussseg {
 /// How a face's surface is shaped. A box bar shows up to four planar faces and an L-angle two or
 /// four (the outer and inner sides of its legs); a round tube is one smooth surface, which region
 /// growing keeps whole: it is fitted like a face (its tangent plane at the seen middle, width =
-/// the chord seen) and marked Curved, so a planner grips it as a tube, not as a flat face.
+/// the chord seen) and marked Curved (face_instances.hpp: its points' normals spread), so a
+/// planner grips it as a tube, not as a flat face.
 enum class FaceShape : std::uint8_t { Planar = 0, Curved = 1 };
 
 struct Face {
@@ -31,9 +32,6 @@ struct Face {
 };
 
 struct FaceFitConfig {
-  /// A face whose RMS distance to its plane exceeds this fraction of its width is Curved (a flat
-  /// face seen with the OS1-128's noise stays below it; a tube's visible half is at ~0.1).
-  float curved_spread = 0.08f;
   /// The beam's footprint widens what a face seems: a beam half on the face returns from its
   /// centre, beyond the edge. The width is the points' spread less footprint_share x the
   /// footprint at the face's range, exit_diameter + range x divergence (OS1-128 datasheet: 0.18

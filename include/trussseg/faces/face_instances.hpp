@@ -43,11 +43,12 @@ struct FaceInstancesConfig {
   /// Region growing: 8 deg between neighbouring normals keeps a face with 8 mm range noise in one
   /// piece; the curvature stop keeps it from turning round a box's edge.
   RegionGrowingConfig growing{.smoothness_deg = 20.0f, .curvature_threshold = 0.05f, .min_cluster_size = 10};
-  /// Step 2b: touching regions whose normals are this close (deg) and whose centres lie this close
-  /// to each other's plane (m) are one surface. Looser tests join the collinear faces of bars
-  /// meeting at a node in more ways than step 3 takes apart (fewer faces matched on validation).
-  float merge_angle_deg = 10.0f;
-  float merge_distance = 0.02f;
+  /// Step 2b: touching regions whose planes are within merge_angle_deg and whose union's plane
+  /// misses its points by at most merge_residual_ratio x the worse of the two, plus
+  /// merge_distance (m, RMS), are one surface.
+  float merge_angle_deg = 30.0f;
+  float merge_residual_ratio = 1.3f;
+  float merge_distance = 0.003f;
   /// Step 3: split coplanar strips at junctions.
   bool split_junctions = true;
   /// A run longer than this x the region's strip width crosses another strip.
@@ -58,8 +59,13 @@ struct FaceInstancesConfig {
   int attach_passes = 1;
   /// Faces with fewer points are dropped (their points get face -1).
   int min_face_points = 10;
-  /// The fit of each face (width correction, Curved test).
+  /// The fit of each face (the width's footprint correction).
   FaceFitConfig fit;
+  /// Fit the faces to the smoothed points (step 0) instead of the measured ones.
+  bool fit_smoothed = true;
+  /// A face whose points' normals lie on average farther than this from its plane's normal (deg)
+  /// is Curved: a tube's seen half spreads them by ~45, a flat face by its noise and its edges, where the normals blend with the next face
+  float curved_normal_deg = 25.0f;
   BarGroupingConfig bars;
 };
 

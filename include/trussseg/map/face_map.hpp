@@ -6,7 +6,8 @@
 // Fusion: each scan face, moved into the world frame by its scan's pose, joins the map face that
 // faces the same way, lies in the same plane, overlaps it across the axis and touches it along the
 // axis; the two are merged (point-weighted plane and width, the union of their extents along the
-// axis, one view more). Otherwise it is a new map face. Candidates come from a hash grid over the
+// axis, one view more), and map faces the grown one now overlaps merge into it. Otherwise it is a
+// new map face. Candidates come from a hash grid over the
 // cells the faces' axes pass through, so a scan costs time in proportion to its faces.
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -49,8 +50,10 @@ struct FaceMapConfig {
   /// Along the axis: the two extents overlap by at least this (m); collinear faces of two bars
   /// meet end to end at a node (overlap <= 0) and stay two faces.
   float min_overlap = 0.05f;
-  /// Scan faces with fewer points are not fused (too few to place a rectangle).
-  std::uint32_t min_points = 20;
+  /// Scan faces with fewer points are not fused: small pieces at bar ends and edges, whose normals
+  /// are off by 10-20 deg, otherwise stay in the map as extra faces (80: chosen on a validation
+  /// world, docs/results/faces.md).
+  std::uint32_t min_points = 80;
   /// Hash grid cell (m).
   float cell = 0.5f;
 };
@@ -74,7 +77,10 @@ class FaceMap {
   const FaceMapConfig& config() const { return config_; }
 
  private:
-  std::int32_t find_match(const MapFace& f) const;
+  /// The map face (not `self`) that `f` belongs to, -1 if none.
+  std::int32_t find_match(const MapFace& f, std::int32_t self) const;
+  /// Merges `f` into map face `id` (copy `f` first if it is a map face itself).
+  void merge(std::int32_t id, const MapFace& f);
   void index(std::int32_t id);
   std::int32_t join_bars(std::int32_t a, std::int32_t b);
 
