@@ -9,5 +9,6 @@ void bind_analytical(pybind11::module_& m);  // analytical.cpp: AnalyticalSegmen
 void bind_learned(pybind11::module_& m);     // learned.cpp: LearnedSegmenter (the learned-methods plugin)
 void bind_metrics(pybind11::module_& m);     // metrics.cpp: metrics
 void bind_sim(pybind11::module_& m);         // sim.cpp: simulate_scan, truss
+void bind_faces(pybind11::module_& m);       // faces.cpp: faces
 
 }  // namespace trussseg::python

@@ -23,4 +23,5 @@ PYBIND11_MODULE(_trussseg, m) {
   trussseg::python::bind_learned(m);
   trussseg::python::bind_metrics(m);
   trussseg::python::bind_sim(m);
+  trussseg::python::bind_faces(m);
 }

@@ -12,6 +12,7 @@ from ._trussseg import (  # noqa: F401  (re-exported)
     LearnedSegmenter,
     __version__,
     analytical_modes,
+    faces,
     read_pcd,
     simulate_scan,
     truss,
@@ -19,7 +20,7 @@ from ._trussseg import (  # noqa: F401  (re-exported)
 from . import _trussseg
 
 __all__ = [
-    "AnalyticalSegmenter", "LearnedSegmenter", "analytical_modes", "metrics", "read_pcd", "simulate_scan",
+    "AnalyticalSegmenter", "LearnedSegmenter", "analytical_modes", "faces", "metrics", "read_pcd", "simulate_scan",
     "truss", "write_pcd", "xyz",
 ]
 

@@ -55,6 +55,12 @@ def xyz(cloud: Union[Cloud, Mapping[str, np.ndarray]]) -> npt.NDArray[np.float32
 def analytical_modes() -> list[str]:
     """Names of the analytical presets, paper order first."""
 
+def faces(points: npt.ArrayLike, mask: npt.ArrayLike) -> dict[str, Any]:
+    """Face and bar instances of the structure points (mask != 0, any method's): {"face", "bar":
+    int32 arrays of the points' leading shape, -1 = none; "faces": [{"centre", "normal", "axis",
+    "width", "length", "residual", "points", "bar", "shape"}]; "bars": count}. Lengths in metres,
+    the points' frame; normals face the origin (the sensor)."""
+
 class AnalyticalSegmenter:
     """The analytical method; mode None = the config's mode, else "improved"."""
     def __init__(self, mode: Optional[str] = None,

@@ -114,7 +114,8 @@ void FaceMap::merge(std::int32_t id, const MapFace& f) {
   m.length = hi - lo;
   m.width = float((m.width * wm + f.width * wf) / w);
   m.residual = float(std::sqrt((m.residual * m.residual * wm + f.residual * f.residual * wf) / w));
-  m.views += f.views;
+  // Two map faces of one surface merging may share views: at most one view per scan so far.
+  m.views = std::min<std::uint32_t>(m.views + f.views, std::uint32_t(scans_ + 1));
   m.points += f.points;
   if (f.bar >= 0) m.bar = m.bar >= 0 ? join_bars(m.bar, f.bar) : f.bar;
   if (wf > wm) m.shape = f.shape;  // the better-seen view decides

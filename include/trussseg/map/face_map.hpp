@@ -26,7 +26,7 @@ struct MapFace {
   Eigen::Vector3f axis = Eigen::Vector3f::UnitX();   ///< unit, along the length
   float width = 0, length = 0;                       ///< across and along the axis (m)
   float residual = 0;                                ///< point-weighted RMS distance to the plane (m)
-  std::uint32_t views = 0;                           ///< scans that saw it: the confidence
+  std::uint32_t views = 0;                           ///< scans that saw it (at most the map's): the confidence
   std::uint64_t points = 0;                          ///< points behind it over all views
   std::int32_t bar = -1;                             ///< an id shared by the faces of one bar (not an index)
   FaceShape shape = FaceShape::Planar;
