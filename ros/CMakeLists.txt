@@ -9,7 +9,7 @@ if(TRUSSSEG_SANITIZE)  # the sanitizer build of scripts/test.sh runs the core te
 endif()
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
-  pkg_check_modules(TRUSSSEG_ROSCPP QUIET IMPORTED_TARGET roscpp sensor_msgs)
+  pkg_check_modules(TRUSSSEG_ROSCPP QUIET IMPORTED_TARGET roscpp sensor_msgs visualization_msgs)
 endif()
 find_path(TRUSSSEG_ROSBAG_INCLUDE_DIR rosbag/bag.h)
 set(TRUSSSEG_ROSBAG_INCLUDE_DIRS ${TRUSSSEG_ROSBAG_INCLUDE_DIR})
@@ -33,12 +33,12 @@ if(TRUSSSEG_ROSCPP_FOUND AND TRUSSSEG_ROSBAG_INCLUDE_DIR AND TRUSSSEG_ROSBAG_LIB
    AND TRUSSSEG_CONSOLE_BRIDGE_LIBRARY)
   set(TRUSSSEG_HAVE_ROS ON)
 else()
-  message(WARNING "ROS 1 (libroscpp-dev, libsensor-msgs-dev, librosbag-storage-dev) not found: building without "
+  message(WARNING "ROS 1 (libroscpp-dev, libsensor-msgs-dev, libvisualization-msgs-dev, librosbag-storage-dev) not found: building without "
                   "trussseg_node and trussseg_bag (scripts/install-deps.sh installs them)")
 endif()
 
 if(TRUSSSEG_HAVE_ROS)
-  add_library(trussseg_ros STATIC cloud_conversion.cpp)
+  add_library(trussseg_ros STATIC cloud_conversion.cpp face_markers.cpp)
   target_link_libraries(trussseg_ros PUBLIC trussseg_all PkgConfig::TRUSSSEG_ROSCPP)
   target_include_directories(trussseg_ros PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   # ROS_DEBUG & co. log under ros.trussseg (rosconsole's name for this "package").

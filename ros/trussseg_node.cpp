@@ -12,6 +12,8 @@
 // Topics published (private namespace):
 //   ~segmented  the input cloud with a `pred` UINT8 field (1 = structure): same header and layout
 //   ~structure  the structure points only (every input field), unorganized
+//   ~faces      visualization_msgs/MarkerArray: the structure points' bar faces (face_markers.hpp),
+//               computed only while someone subscribes
 //
 // The method is built by the same code as the CLI's (cli::make_segmenter), so the node and
 // `trussseg segment` give the same decisions for the same settings; the learned methods load the
@@ -29,6 +31,7 @@
 #include <string>
 
 #include "cloud_conversion.hpp"
+#include "face_markers.hpp"
 #include "methods.hpp"
 #include "trussseg/core/allocator.hpp"
 #include "trussseg/core/error.hpp"
@@ -95,6 +98,7 @@ class SegmentationNode {
       : segmenter_(std::move(segmenter)) {
     segmented_ = pnh.advertise<trussseg::ros_adapter::Cloud2>("segmented", 1);
     structure_ = pnh.advertise<trussseg::ros_adapter::Cloud2>("structure", 1);
+    faces_ = pnh.advertise<trussseg::ros_adapter::MarkerArray>("faces", 1);
     // Queue size 1: the newest cloud replaces a waiting one (see the file comment). No Nagle delay:
     // a cloud is one large write, and waiting for more would only add latency.
     input_ = nh.subscribe(input, 1, &SegmentationNode::on_cloud, this, ros::TransportHints().tcpNoDelay());
@@ -116,6 +120,9 @@ class SegmentationNode {
       if (segmented_.getNumSubscribers() > 0) segmented_.publish(trussseg::ros_adapter::with_pred(*msg, decision.pred));
       if (structure_.getNumSubscribers() > 0)
         structure_.publish(trussseg::ros_adapter::select_points(*msg, decision.pred));
+      if (faces_.getNumSubscribers() > 0)
+        faces_.publish(trussseg::ros_adapter::face_markers(
+            trussseg::segment_faces(cloud.positions(), decision.pred, int(cloud.width), int(cloud.height)), msg->header));
       ROS_DEBUG("trussseg_node: cloud seq %u (%u x %u): %.2f ms (read %.2f, segment %.2f, publish %.2f)",
                 msg->header.seq, msg->width, msg->height, ms_since(start),
                 std::chrono::duration<double, std::milli>(converted - start).count(), segment_ms,
@@ -130,7 +137,7 @@ class SegmentationNode {
   }
 
   trussseg::cli::CloudSegmenter segmenter_;
-  ros::Publisher segmented_, structure_;
+  ros::Publisher segmented_, structure_, faces_;
   ros::Subscriber input_;
 };
 

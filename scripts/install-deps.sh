@@ -23,5 +23,5 @@ $SUDO apt-get install -y -q --no-install-recommends "${core[@]}" "${learn[@]}" "
 
 # ROS 1 (Noetic's core, packaged by Debian): trussseg_node, trussseg_bag and their tests (roscore,
 # rospy, rosbag).
-ros=(ros-core libroscpp-dev libsensor-msgs-dev librosbag-storage-dev python3-rospy python3-rosbag python3-sensor-msgs)
+ros=(ros-core libroscpp-dev libsensor-msgs-dev libvisualization-msgs-dev librosbag-storage-dev python3-rospy python3-rosbag python3-sensor-msgs python3-visualization-msgs)
 $SUDO apt-get install -y -q --no-install-recommends "${ros[@]}"

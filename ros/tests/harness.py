@@ -34,10 +34,11 @@ def check(cond, what):
 
 
 def run(*argv, env=None):
-    """Runs a command that must succeed (a step of the test's setup, not a check)."""
+    """Runs a command that must succeed (a step of the test's setup, not a check); returns its result."""
     out = subprocess.run(argv, capture_output=True, text=True, timeout=120, env=env)
     if out.returncode != 0:
         raise SystemExit(f"{' '.join(argv)} failed ({out.returncode}): {out.stderr.strip()}")
+    return out
 
 
 def finish(name):

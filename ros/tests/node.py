@@ -52,6 +52,9 @@ with tempfile.TemporaryDirectory() as scratch:
                 harness.read_pcd(os.path.join(unorg + "-seg", "00000.pcd"))[0]["pred"]]
     for e in expected:
         check(0 < e.sum() < e.size, "the CLI's decisions hold both classes (else the comparison is weak)")
+    # The faces `trussseg faces` finds on the first scan's decisions: ~faces must draw as many.
+    faces_out = run(trussseg, "faces", os.path.join(org + "-seg", "00000.pcd"), "-o", os.path.join(scratch, "f.pcd"))
+    faces_expected = int(faces_out.stdout.split(": ")[-1].split()[0])
 
     with harness.Roscore(scratch) as core:
         # The launch file resolves the node (package `trussseg` of build/ros/setup.sh) and loads the
@@ -115,6 +118,14 @@ with tempfile.TemporaryDirectory() as scratch:
 
         pub = rospy.Publisher("/test/points", PointCloud2, queue_size=10)
         subs = [rospy.Subscriber("/trussseg/" + t, PointCloud2, keep(t), queue_size=10) for t in received]
+        from visualization_msgs.msg import MarkerArray  # noqa: E402
+        face_arrays = []
+
+        def keep_faces(msg):
+            with cv:
+                face_arrays.append(msg)
+                cv.notify_all()
+        subs.append(rospy.Subscriber("/trussseg/faces", MarkerArray, keep_faces, queue_size=10))
         harness.wait_for(lambda: pub.get_num_connections() >= 1 and all(s.get_num_connections() >= 1 for s in subs)
                          or node.poll() is not None, 30, "the node to connect")
         check(node.poll() is None, "the node is running:\n" + core.log("node"))
@@ -168,6 +179,17 @@ with tempfile.TemporaryDirectory() as scratch:
                  (2, harness.make_cloud(scans[2], f64, stamp=rospy.Time(next(stamp))), "unorganized float64")]
         for i, msg, what in valid:
             check_answer(i, msg, *send_and_receive(msg, what), what)
+        # ~faces of the first cloud: a DELETEALL, then one CUBE per face of `trussseg faces`.
+        with cv:
+            cv.wait_for(lambda: any(a.markers and a.markers[0].header.stamp == valid[0][1].header.stamp
+                                    for a in face_arrays), timeout=20)
+        first = [a for a in face_arrays if a.markers and a.markers[0].header.stamp == valid[0][1].header.stamp]
+        check(len(first) == 1, f"~faces answered the first cloud once ({len(first)})")
+        if first:
+            m = first[0].markers
+            cubes = [k for k in m[1:] if k.type == k.CUBE and k.header.frame_id == valid[0][1].header.frame_id]
+            check(m[0].action == m[0].DELETEALL and len(cubes) == len(m) - 1 == faces_expected,
+                  f"~faces: {len(m) - 1} markers, {len(cubes)} cubes, `trussseg faces` found {faces_expected}")
 
         # 2. malformed clouds: one line each, nothing published, the next valid cloud is served
         def no_x():
