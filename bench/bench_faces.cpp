@@ -10,6 +10,7 @@
 // (truth_faces) and each point's face label.
 // scans: per scan, the true faces with >= 50 points matched at point IoU >= 0.5 (match_faces),
 //   the normal error (deg) and width error (cm) of the matched ones, the instance step's time.
+// Times are this thread's processor time (the instance step and the segmenter run on one thread).
 // map: per DIR, its first N scans fused into one map (FaceMap); every true face seen with >= 50
 //   points in at least one scan should be in it exactly once. A map face belongs to the true face
 //   nearest to its centre (same side, within 5 cm); its position error is that distance.
@@ -17,12 +18,12 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <time.h>
 #include <unistd.h>
 #include <string>
 #include <vector>
@@ -41,7 +42,6 @@
 
 namespace fs = std::filesystem;
 using namespace trussseg;
-using Clock = std::chrono::steady_clock;
 
 namespace {
 
@@ -57,7 +57,13 @@ double percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];
 }
-double ms_since(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+/// Processor time of this thread (ms): the instance step and the fusion run on it alone, and on a
+/// shared core the wall clock also counts the other processes' turns.
+double thread_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) * 1e3 + double(ts.tv_nsec) * 1e-6;
+}
 
 struct Options {
   std::string mode, scene, mask = "improved";
@@ -136,9 +142,9 @@ Scan load_scan(const fs::path& file, const std::string& mask, const AnalyticalSe
     s.mask.resize(s.label.size());
     for (std::size_t i = 0; i < s.label.size(); ++i) s.mask[i] = s.label[i] > 0;
   } else {
-    const auto t = Clock::now();
+    const double t = thread_ms();
     s.mask = segmenter.segment(s.points, s.cloud.width, s.cloud.height).pred;
-    s.segment_ms = ms_since(t);
+    s.segment_ms = thread_ms() - t;
   }
   return s;
 }
@@ -151,9 +157,9 @@ nlohmann::json run_scans(const Options& o, const SceneSpec& spec, const Analytic
     const World w = load_world(spec, dir, o.limit);
     for (const auto& pose : w.poses) {
       Scan s = load_scan(fs::path(dir) / pose.file, o.mask, segmenter);
-      const auto t = Clock::now();
+      const double t = thread_ms();
       const FaceInstances inst = segment_faces(s.points, s.mask, int(s.cloud.width), int(s.cloud.height), config);
-      instance_ms.push_back(ms_since(t));
+      instance_ms.push_back(thread_ms() - t);
       segment_ms.push_back(s.segment_ms);
       const FaceScore score = match_faces(inst.face, s.label);
       const Eigen::Matrix3f to_sensor = pose.sensor_to_world.linear().transpose();
@@ -211,12 +217,12 @@ nlohmann::json run_map(const Options& o, const SceneSpec& spec, const Analytical
         if (l > 0) ++count[l];
       for (const auto& [l, n] : count)
         if (l < best_count.size()) best_count[l] = std::max(best_count[l], n);
-      auto t = Clock::now();
+      double t = thread_ms();
       const FaceInstances inst = segment_faces(s.points, s.mask, int(s.cloud.width), int(s.cloud.height), config);
-      instance += ms_since(t);
-      t = Clock::now();
+      instance += thread_ms() - t;
+      t = thread_ms();
       map.add_scan(inst.faces, pose.sensor_to_world);
-      fuse += ms_since(t);
+      fuse += thread_ms() - t;
     }
     // Each map face to the true face nearest its centre, on the same side, within 5 cm.
     std::vector<std::uint32_t> copies(w.truth.size(), 0);

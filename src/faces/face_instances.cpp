@@ -40,9 +40,9 @@ struct Raster {
       lo_u = std::min(lo_u, u.dot(d)), hi_u = std::max(hi_u, u.dot(d));
       lo_v = std::min(lo_v, v.dot(d)), hi_v = std::max(hi_v, v.dot(d));
     }
-    // At most ~1M cells whatever the region: a bigger one is rasterized coarser.
+    // At most ~64k cells whatever the region: a bigger one is rasterized coarser.
     const float cells = (hi_u - lo_u) * (hi_v - lo_v) / (size * size);
-    if (cells > float(1 << 20)) size *= std::sqrt(cells / float(1 << 20));
+    if (cells > float(1 << 16)) size *= std::sqrt(cells / float(1 << 16));
     nu = int((hi_u - lo_u) / size) + 3;
     nv = int((hi_v - lo_v) / size) + 3;
     std::vector<std::uint8_t> raw(std::size_t(nu) * std::size_t(nv), 0);
