@@ -11,6 +11,8 @@
 # Masks: `improved` (the analytical default: what a robot has) and `truth` (label > 0: the instance
 # step alone). Environment (defaults in brackets): SENSOR [simulate's, os1-128], DATA [data/splits],
 # PER_WORLD [20] scans per world for the per-scan rows (the map rows take 100), OUT [out/faces].
+# Each run's JSON is kept under OUT and redone only when bench_faces is newer, so an interrupted
+# run continues where it stopped (remove OUT to redo all).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 . scripts/lib/splits.sh
@@ -28,16 +30,22 @@ for split in validation test; do
     split_simulate "$T" "$data" "$split" "$scene"
     for mask in improved truth; do
       echo "faces: $split $scene $mask: scans" >&2
+      json="$out/scans-$split-$scene-$mask.json"
+      [ "$json" -nt "$B" ] && continue
       # shellcheck disable=SC2046  # one directory per world
       taskset -c 0 "$B" scans --scene "$scene" --mask "$mask" --limit "$per_world" \
-        $(split_dirs "$data" "$split" "$scene") >"$out/scans-$split-$scene-$mask.json"
+        $(split_dirs "$data" "$split" "$scene") >"$json.tmp"
+      mv "$json.tmp" "$json"
     done
   done
   for mask in improved truth; do
     echo "faces: $split ortho-test $mask: map" >&2
+    json="$out/map-$split-ortho-test-$mask.json"
+    [ "$json" -nt "$B" ] && continue
     # shellcheck disable=SC2046
     taskset -c 0 "$B" map --scene ortho-test --mask "$mask" --limit 100 \
-      $(split_dirs "$data" "$split" ortho-test) >"$out/map-$split-ortho-test-$mask.json"
+      $(split_dirs "$data" "$split" ortho-test) >"$json.tmp"
+    mv "$json.tmp" "$json"
   done
 done
 sensor="$(split_sensor_name "$(split_dirs "$data" test ortho-test | head -1)")"
@@ -51,7 +59,8 @@ print("# Face instances and the face map (issue #30)\n")
 print(f"Made by `bash scripts/faces.sh` (bench/bench_faces.cpp) on the validation (seeds 100-109) and "
       f"test (seeds 1000-1009) splits of docs/guide/evaluation.md, sensor `{sensor}`, one thread "
       f"pinned to core 0 (`taskset -c 0`) of the 2-core development machine, which was shared "
-      f"(load average {load0} at the start, {load1} at the end): times are upper bounds. "
+      f"(load average {load0} at the start, {load1} at the end): times are the thread's processor "
+      "time, still upper bounds on a shared core. "
       "Parameters were chosen on validation worlds 100 and 101 only; the test rows were "
       "generated and scored once.\n")
 print(f"## Per scan ({per_world} scans per world, 10 worlds)\n")
@@ -83,6 +92,32 @@ for split in ("validation", "test"):
         print(f"| {split} | {mask} | {r['seen_faces']} | **{f(r['present_once_pct'])} %** | {f(r['duplicated_pct'])} % | "
               f"{r['map_faces']} ({r['spurious']}) | {f(r['median_position_error_cm'], 2)} cm | "
               f"{f(r['median_build_ms'] / 1000, 2)} s ({f(r['median_fuse_ms'] / 1000, 2)} s) | {f(r['median_size_pct'], 2)} % |")
+
+# The targets of issue #30, on the test split with the `improved` mask (what a robot has).
+print("\n## Targets (test split, mask `improved`)\n")
+print("| target | measured | met |")
+print("|---|---|---|")
+o, c, m = load("scans-test-ortho-test-improved"), load("scans-test-crossed-test-improved"), load("map-test-ortho-test-improved")
+rows = [
+    ("faces >= 50 points matched >= 90 %, ortho-test", o["matched_pct"], "%", o["matched_pct"] >= 90),
+    ("the same, crossed-test", c["matched_pct"], "%", c["matched_pct"] >= 90),
+    ("median normal error <= 2 deg (worse structure)", max(o["median_normal_error_deg"], c["median_normal_error_deg"]), "deg",
+     max(o["median_normal_error_deg"], c["median_normal_error_deg"]) <= 2),
+    ("median width error <= 1 cm (worse structure)", max(o["median_width_error_cm"], c["median_width_error_cm"]), "cm",
+     max(o["median_width_error_cm"], c["median_width_error_cm"]) <= 1),
+    ("map: seen faces present once >= 95 %", m["present_once_pct"], "%", m["present_once_pct"] >= 95),
+    ("map: median position error <= 2 cm", m["median_position_error_cm"], "cm", m["median_position_error_cm"] <= 2),
+    ("map of 100 scans built in <= 2 s (instance step + fusion)", m["median_build_ms"] / 1000, "s", m["median_build_ms"] <= 2000),
+    ("map size <= 1 % of the points' bytes", m["median_size_pct"], "%", m["median_size_pct"] <= 1),
+    ("instance step <= 5 ms per scan on one core (median, worse structure)",
+     max(o["median_instance_ms"], c["median_instance_ms"]), "ms", max(o["median_instance_ms"], c["median_instance_ms"]) <= 5),
+]
+for name, v, unit, ok in rows:
+    print(f"| {name} | {f(v, 2)} {unit} | {'yes' if ok else '**no**'} |")
+print("\nThe position error is the distance of a map face's centre to its true face's rectangle: with "
+      "the centre on the face it is the plane's offset, averaged over thousands of returns; it does "
+      "not measure where along the face the extent ends. What limits the rest: docs/guide/faces.md, "
+      "\"Limits\".")
 PY
 mv docs/results/faces.md.tmp docs/results/faces.md
 echo "faces: wrote docs/results/faces.md" >&2
