@@ -6,7 +6,7 @@
 //  0. organized input: ranges smoothed among the structure points (the fit uses them too);
 //  1. normals of the structure points alone (so a bar's edge is not bent by the ground behind it);
 //  2. region growing on them (region_growing.hpp): smooth surfaces, stopped at bar edges; then
-//     touching regions in one plane joined (noise cuts a close face into pieces);
+//     touching regions that one plane fits as well as each joined (noise cuts a face into pieces);
 //  3. coplanar faces of different bars split apart. In a lattice the faces of the bars meeting at
 //     a node lie in one plane (a vertical bar's face continues into the faces of the horizontal bars
 //     beside it and of the vertical bar above), so one smooth region is a cross or a T of strips.
@@ -40,8 +40,9 @@ struct FaceInstancesConfig {
   /// Normals of the structure points: the analytical method's k and window; neighbours at most
   /// 0.15 m away, a bar width, so that a neighbourhood does not reach the next bar.
   NormalsConfig normals{.k = 10, .window = 3, .max_distance = 0.15f};
-  /// Region growing: 8 deg between neighbouring normals keeps a face with 8 mm range noise in one
-  /// piece; the curvature stop keeps it from turning round a box's edge.
+  /// Region growing: 20 deg between neighbouring normals keeps a face with the OS1-128's noise in
+  /// fewer pieces (8 deg: 10 points fewer faces matched on validation); the curvature stop keeps it
+  /// from turning round a box's edge.
   RegionGrowingConfig growing{.smoothness_deg = 20.0f, .curvature_threshold = 0.05f, .min_cluster_size = 10};
   /// Step 2b: touching regions whose planes are within merge_angle_deg and whose union's plane
   /// misses its points by at most merge_residual_ratio x the worse of the two, plus
@@ -53,8 +54,8 @@ struct FaceInstancesConfig {
   bool split_junctions = true;
   /// A run longer than this x the region's strip width crosses another strip.
   float junction_ratio = 1.8f;
-  /// Step 4: a left-out point joins a touching face whose plane is this close (m); 3 passes reach
-  /// the three rows of an edge that a 7 x 7 normal window blurs.
+  /// Step 4: a left-out point joins a touching face whose plane is this close (m). One pass: more
+  /// passes carry a face's plane over the next face's edge rows (wider widths on validation).
   float attach_distance = 0.02f;
   int attach_passes = 1;
   /// Faces with fewer points are dropped (their points get face -1).
@@ -64,7 +65,9 @@ struct FaceInstancesConfig {
   /// Fit the faces to the smoothed points (step 0) instead of the measured ones.
   bool fit_smoothed = true;
   /// A face whose points' normals lie on average farther than this from its plane's normal (deg)
-  /// is Curved: a tube's seen half spreads them by ~45, a flat face by its noise and its edges, where the normals blend with the next face
+  /// is Curved: a tube's seen half spreads them by ~45; a flat face's noise and its edge rows
+  /// (normals blended with the next face's) mostly stay below 25, but 8 % of the faces of a
+  /// 10-scan validation map of box bars still come out Curved (small ones, mostly edges).
   float curved_normal_deg = 25.0f;
   BarGroupingConfig bars;
 };
