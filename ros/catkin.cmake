@@ -5,10 +5,10 @@
 # $TRUSSSEG_LEARN_PLUGIN naming the plugin (the installed CLI's, next to it in bin/).
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
-find_package(catkin REQUIRED COMPONENTS roscpp roslib sensor_msgs)
+find_package(catkin REQUIRED COMPONENTS roscpp roslib sensor_msgs visualization_msgs)
 find_package(trussseg 0.1 CONFIG REQUIRED)
 catkin_package()
-add_executable(trussseg_node trussseg_node.cpp cloud_conversion.cpp)
+add_executable(trussseg_node trussseg_node.cpp cloud_conversion.cpp face_markers.cpp)
 target_include_directories(trussseg_node PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(trussseg_node SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
 target_compile_definitions(trussseg_node PRIVATE ROS_PACKAGE_NAME="trussseg")

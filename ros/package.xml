@@ -12,5 +12,6 @@
   <depend>roscpp</depend>
   <depend>roslib</depend>
   <depend>sensor_msgs</depend>
+  <depend>visualization_msgs</depend>
   <depend>rosbag_storage</depend>
 </package>

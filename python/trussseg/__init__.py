@@ -12,12 +12,13 @@ from ._trussseg import (  # noqa: F401  (re-exported)
     LearnedSegmenter,
     __version__,
     analytical_modes,
+    faces,
     read_pcd,
 )
 from . import _trussseg
 
 __all__ = [
-    "AnalyticalSegmenter", "LearnedSegmenter", "analytical_modes", "metrics", "read_pcd", "simulate_scan",
+    "AnalyticalSegmenter", "LearnedSegmenter", "analytical_modes", "faces", "metrics", "read_pcd", "simulate_scan",
     "truss", "write_pcd", "xyz",
 ]
 
