@@ -35,13 +35,25 @@ if(NOT TRUSSSEG_HAVE_TORCH)  # with torch the top level already set it
   endforeach()
 endif()
 if(TRUSSSEG_HAVE_TORCH)
-  # The learned methods load through the CLI's plugin; the module finds it by this path relative
-  # to its own file.
-  file(RELATIVE_PATH plugin_dir ${TRUSSSEG_PY_PACKAGE_DIR} ${CMAKE_BINARY_DIR})
+  # The learned methods load through the CLI's plugin; the module looks for it next to its own file,
+  # where this copy puts it (in the build tree and in what pip installs from it).
+  set(plugin_name ${CMAKE_SHARED_MODULE_PREFIX}trussseg_learn_plugin${CMAKE_SHARED_MODULE_SUFFIX})
+  set(plugin_copy ${TRUSSSEG_PY_PACKAGE_DIR}/${plugin_name})
+  add_custom_command(OUTPUT ${plugin_copy}
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different $<TARGET_FILE:trussseg_learn_plugin> ${plugin_copy}
+    DEPENDS trussseg_learn_plugin VERBATIM)
+  add_custom_target(trussseg_python_plugin ALL DEPENDS ${plugin_copy})
   target_compile_definitions(trussseg_python PRIVATE
-    TRUSSSEG_LEARN_PLUGIN_RELATIVE="${plugin_dir}/$<TARGET_FILE_NAME:trussseg_learn_plugin>")
-  add_dependencies(trussseg_python trussseg_learn_plugin)
+    TRUSSSEG_LEARN_PLUGIN_NAME="${plugin_name}")
+  add_dependencies(trussseg_python trussseg_python_plugin)
 endif()
+
+# build/python is also an installable package of the modules built here (pyproject.toml + setuptools,
+# no compiler involved): pip install --no-index --no-build-isolation build/python.
+configure_file(packaging/pyproject.toml.in ${CMAKE_BINARY_DIR}/python/pyproject.toml @ONLY)
+configure_file(packaging/setup.py ${CMAKE_BINARY_DIR}/python/setup.py COPYONLY)
+configure_file(packaging/setup.cfg ${CMAKE_BINARY_DIR}/python/setup.cfg COPYONLY)
+file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/python/.setuptools-build)
 
 # The package's Python files, copied at configure time (editing one re-runs the configure step).
 file(GLOB TRUSSSEG_PY_FILES CONFIGURE_DEPENDS trussseg/*)
@@ -61,4 +73,9 @@ if(TRUSSSEG_BUILD_TESTS)
     set_tests_properties(python.${name} PROPERTIES LABELS "python"
       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;TRUSSSEG_CLI=$<TARGET_FILE:trussseg>;TRUSSSEG_SOURCE_DIR=${PROJECT_SOURCE_DIR};TRUSSSEG_HAVE_TORCH=${TRUSSSEG_HAVE_TORCH}")
   endforeach()
+  # The installable package (tests/install/pip.sh): a fresh virtual environment of this
+  # interpreter, pip install of build/python, a segmentation from outside the trees.
+  add_test(NAME install.pip COMMAND bash ${PROJECT_SOURCE_DIR}/tests/install/pip.sh
+    ${Python_EXECUTABLE} ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(install.pip PROPERTIES LABELS "install" TIMEOUT 300)
 endif()

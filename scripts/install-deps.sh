@@ -15,8 +15,9 @@ core=(
 )
 learn=(libtorch-dev libopenblas0-pthread)
 peers=(python3 python3-numpy python3-open3d python3-sklearn python3-png)
-# The Python module (python/) and its pytest suites (tests/python).
-python=(pybind11-dev python3-dev python3-pytest)
+# The Python module (python/) and its pytest suites (tests/python); venv, pip, setuptools and wheel: the
+# module installed from build/python into a virtual environment (install.pip).
+python=(pybind11-dev python3-dev python3-pytest python3-venv python3-pip python3-setuptools python3-wheel)
 
 $SUDO apt-get update -q
 $SUDO apt-get install -y -q --no-install-recommends "${core[@]}" "${learn[@]}" "${peers[@]}" "${python[@]}"

@@ -79,3 +79,5 @@ set_tests_properties(install.find_package PROPERTIES LABELS "install" TIMEOUT 30
 # The Debian package (cpack -G DEB), unpacked into a scratch root, runs.
 add_test(NAME install.deb COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/deb.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(install.deb PROPERTIES LABELS "install" TIMEOUT 600)
+# install.pip (pip install of build/python into a fresh virtual environment) is registered in
+# python/CMakeLists.txt, where the interpreter the module is built for is known.

@@ -1,5 +1,6 @@
 // LearnedSegmenter: the learned methods through the method library (method::make_segmenter) and the
-// same plugin the CLI loads, found relative to this module's own file.
+// same plugin the CLI loads, found next to this module's own file (the build copies it there, and pip
+// installs it with the module).
 #include <dlfcn.h>
 #include <pybind11/stl/filesystem.h>
 
@@ -14,12 +15,12 @@
 namespace trussseg::python {
 namespace {
 
-/// The plugin where the build put it relative to this module (empty without libtorch).
+/// The plugin in this module's directory (empty without libtorch).
 std::filesystem::path plugin_file() {
-#ifdef TRUSSSEG_LEARN_PLUGIN_RELATIVE
+#ifdef TRUSSSEG_LEARN_PLUGIN_NAME
   Dl_info info{};
   if (::dladdr(reinterpret_cast<void*>(&plugin_file), &info) && info.dli_fname)
-    return std::filesystem::absolute(info.dli_fname).parent_path() / TRUSSSEG_LEARN_PLUGIN_RELATIVE;
+    return std::filesystem::absolute(info.dli_fname).parent_path() / TRUSSSEG_LEARN_PLUGIN_NAME;
 #endif
   return {};
 }
