@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -13,9 +14,9 @@
 #include "data_dirs.hpp"
 #include "methods.hpp"
 #include "progress.hpp"
+#include "report_files.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/eval/report.hpp"
-#include "trussseg/io/atomic_file.hpp"
 #include "trussseg/io/cloud_checks.hpp"
 #include "trussseg/io/pcd.hpp"
 
@@ -28,6 +29,7 @@ struct EvaluateOptions {
   std::vector<std::string> out;   ///< -o: reports, .json and/or .csv
   std::string json, csv, label_field = "label";
   std::size_t limit = 0;
+  std::string shard;  ///< "i/n": every n-th cloud from the i-th (empty: all)
   bool per_cloud = false;
 };
 
@@ -61,16 +63,28 @@ void print_report(const EvaluationReport& r, bool per_cloud) {
               r.latency.p95, r.peak_rss_mb);
 }
 
-// The clouds to score: each directory's PCD files in name order, the first `limit` of each (0 = all).
-// A directory given twice would count its clouds twice, so it is refused.
-std::vector<std::pair<std::size_t, std::filesystem::path>> list_clouds(const EvaluateOptions& o) {
-  std::vector<std::pair<std::size_t, std::filesystem::path>> clouds;
+struct ListedCloud {
+  std::size_t set = 0, index = 0;  ///< its directory; its position among all the clouds
+  std::filesystem::path file;
+};
+
+// The clouds to score: each directory's PCD files in name order, the first `limit` of each (0 = all),
+// those of `shard` alone (every shard.count-th from shard.index; shard.clouds is set to the count of
+// all). A directory given twice would count its clouds twice, so it is refused.
+std::vector<ListedCloud> list_clouds(const EvaluateOptions& o, Shard& shard) {
+  std::vector<ListedCloud> clouds;
   auto per_dir = list_data_dirs(o.data);
+  std::size_t index = 0;
   for (std::size_t s = 0; s < per_dir.size(); ++s) {
     auto& files = per_dir[s];
     if (o.limit > 0 && files.size() > o.limit) files.resize(o.limit);
-    for (auto& f : files) clouds.emplace_back(s, std::move(f));
+    for (auto& f : files)
+      if (index++ % shard.count == shard.index) clouds.push_back({s, index - 1, std::move(f)});
   }
+  shard.clouds = index;
+  if (clouds.empty() && shard.count > 1)
+    throw InputError("--shard " + std::to_string(shard.index) + "/" + std::to_string(shard.count) + ": no cloud in it (" +
+                     std::to_string(index) + " clouds in all)");
   return clouds;
 }
 
@@ -96,7 +110,9 @@ void run(const EvaluateOptions& o) {
       if (!path->empty() && path->find(kThresholdPlaceholder) == std::string::npos)
         throw InputError("-o " + *path +
                          ": several thresholds need {threshold} in the file name, one file per threshold");
-  const auto files = list_clouds(o);
+  Shard shard;
+  if (!o.shard.empty()) std::tie(shard.index, shard.count) = parse_shard_option(o.shard);
+  const auto files = list_clouds(o, shard);
   const CloudSegmenter segment = make_segmenter(method);
 
   std::vector<EvaluationReport> reports(thresholds.size());
@@ -105,10 +121,11 @@ void run(const EvaluateOptions& o) {
     // One threshold: the variant as it always was; several: each report says which it is.
     reports[k].variant = method_variant(method) + (several ? ":threshold=" + thresholds[k] : "");
     reports[k].data = o.data;
+    reports[k].shard = shard;
   }
   Progress progress("evaluate", "clouds");  // on stderr: the table and reports stay on stdout
   std::size_t done = 0;
-  for (const auto& [set, f] : files) {
+  for (const auto& [set, index, f] : files) {
     const PointCloud cloud = read_pcd(f);
     require_valid_points(cloud, f.string());
     const auto truth = structure_truth_of(cloud, o.label_field, f.string());
@@ -123,6 +140,7 @@ void run(const EvaluateOptions& o) {
     CloudEvaluation e;
     e.file = f.filename().string();
     e.set = set;
+    e.index = index;
     e.points = cloud.size();
     for (auto t : truth) e.valid += t >= 0;
     e.latency_ms = std::chrono::duration<double, std::milli>(stop - start).count();  // the one pass's
@@ -137,14 +155,7 @@ void run(const EvaluateOptions& o) {
     EvaluationReport& report = reports[k];
     finalize(report);
     report.peak_rss_mb = rss;
-    const std::string json = output_path(o.json, thresholds[k]);
-    const std::string csv = output_path(o.csv, thresholds[k]);
-    if (!json.empty())
-      write_file_atomically(json, [&](std::ostream& out) {
-        // File names need not be UTF-8: invalid bytes become U+FFFD instead of a JSON exception.
-        out << to_json(report).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
-      });
-    if (!csv.empty()) write_file_atomically(csv, [&](std::ostream& out) { out << to_csv(report); });
+    write_report_files(report, output_path(o.json, thresholds[k]), output_path(o.csv, thresholds[k]));
   }
   for (std::size_t k = 0; k < reports.size(); ++k) {
     if (several) std::printf("%sthreshold %s\n", k ? "\n" : "", thresholds[k].c_str());
@@ -171,6 +182,9 @@ void add_evaluate_command(CLI::App& app) {
   cmd->add_option("--label-field", options->label_field, "ground-truth field (structure = value > 0)")
       ->capture_default_str();
   cmd->add_option("--limit", options->limit, "evaluate only the first N clouds of each directory (0 = all)");
+  cmd->add_option("--shard", options->shard,
+                  "I/N: score every N-th cloud from the I-th (0-based) of the whole list; `report merge` joins "
+                  "the N reports into the unsharded one");
   cmd->add_flag("--per-cloud", options->per_cloud, "print a row per cloud");
   cmd->callback([options] {
     route_outputs(options->out, {{".json", &options->json}, {".csv", &options->csv}});

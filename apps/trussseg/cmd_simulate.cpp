@@ -31,18 +31,8 @@ struct SimulateArgs {
   bool force = false;
 };
 
-// from_chars, not sscanf("%u"): it refuses signs, blanks and values beyond 32 bits, where %u
-// wrapped 4294967297 to 1 and accepted "-1".
 void parse_shard(const std::string& s, DatasetOptions& o) {
-  std::uint32_t i = 0, n = 0;
-  const char* end = s.data() + s.size();
-  const auto a = std::from_chars(s.data(), end, i);
-  const bool ok = a.ec == std::errc() && a.ptr != s.data() && a.ptr < end && *a.ptr == '/' && [&] {
-    const auto b = std::from_chars(a.ptr + 1, end, n);
-    return b.ec == std::errc() && b.ptr == end && b.ptr != a.ptr + 1;
-  }();
-  if (!ok || n < 1 || i >= n)
-    throw InputError("--shard: '" + s + "' is not I/N with 0 <= I < N < 2^32 (0-based, for example 0/4)");
+  const auto [i, n] = parse_shard_option(s);
   o.shard_index = i;
   o.shard_count = n;
 }

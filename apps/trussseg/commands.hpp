@@ -4,6 +4,8 @@
 // line on stderr and exit code 2.
 #include <CLI/CLI.hpp>
 
+#include <charconv>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -21,6 +23,7 @@ void add_evaluate_command(CLI::App& app);  // cmd_evaluate.cpp
 void add_tune_command(CLI::App& app);      // cmd_tune.cpp
 void add_train_command(CLI::App& app);     // cmd_train.cpp
 void add_verify_command(CLI::App& app);    // cmd_verify.cpp
+void add_report_command(CLI::App& app);    // cmd_report.cpp
 
 /// `-o,--out`: the one name of every output of every subcommand and tool. `old_name` (e.g.
 /// "--output"), when given, is the option's former spelling: still accepted for one release, but
@@ -61,6 +64,21 @@ inline void route_outputs(const std::vector<std::string>& outs,
       throw trussseg::InputError("-o " + out + ": a second output of this kind (also " + *target + ")");
     *target = out;
   }
+}
+
+/// `--shard I/N` (simulate, evaluate): 0 <= I < N < 2^32. from_chars, not sscanf("%u"): it refuses
+/// signs, blanks and values beyond 32 bits, where %u wrapped 4294967297 to 1 and accepted "-1".
+inline std::pair<std::uint32_t, std::uint32_t> parse_shard_option(const std::string& s) {
+  std::uint32_t i = 0, n = 0;
+  const char* end = s.data() + s.size();
+  const auto a = std::from_chars(s.data(), end, i);
+  const bool ok = a.ec == std::errc() && a.ptr != s.data() && a.ptr < end && *a.ptr == '/' && [&] {
+    const auto b = std::from_chars(a.ptr + 1, end, n);
+    return b.ec == std::errc() && b.ptr == end && b.ptr != a.ptr + 1;
+  }();
+  if (!ok || n < 1 || i >= n)
+    throw InputError("--shard: '" + s + "' is not I/N with 0 <= I < N < 2^32 (0-based, for example 0/4)");
+  return {i, n};
 }
 
 /// "a, b, c": for help texts that list presets, so they never go stale.

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   add_tune_command(app);
   add_train_command(app);
   add_verify_command(app);
+  add_report_command(app);
 
   refuse_signed_unsigned(app);
 

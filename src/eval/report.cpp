@@ -83,6 +83,7 @@ nlohmann::json to_json(const EvaluationReport& r) {
     j["fn"] = c.counts.fn;
     j["latency_ms"] = c.latency_ms;
     j["set"] = c.set;
+    if (r.shard.count > 1) j["index"] = c.index;
     clouds.push_back(std::move(j));
   }
   nlohmann::json sets = nlohmann::json::array();
@@ -91,7 +92,7 @@ nlohmann::json to_json(const EvaluationReport& r) {
                     {"clouds", r.sets[s].per_cloud.size()},
                     {"mean", metrics_json(r.sets[s].mean)},
                     {"pooled", pooled_json(r.sets[s])}});
-  return {{"method", r.method},
+  nlohmann::json j = {{"method", r.method},
           {"variant", r.variant},
           {"data", r.data},
           {"clouds", std::move(clouds)},
@@ -101,6 +102,8 @@ nlohmann::json to_json(const EvaluationReport& r) {
           {"latency_ms",
            {{"mean", r.latency.mean}, {"median", r.latency.median}, {"p95", r.latency.p95}, {"max", r.latency.max}}},
           {"peak_rss_mb", r.peak_rss_mb}};
+  if (r.shard.count > 1) j["shard"] = {{"index", r.shard.index}, {"count", r.shard.count}, {"clouds", r.shard.clouds}};
+  return j;
 }
 
 std::string to_csv(const EvaluationReport& r) {

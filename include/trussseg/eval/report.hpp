@@ -20,6 +20,7 @@ struct CloudEvaluation {
   Confusion counts;
   Metrics metrics;
   double latency_ms = 0;      ///< segmentation alone, file I/O excluded
+  std::size_t index = 0;      ///< position in the unsharded run's cloud list (all directories)
 };
 
 struct LatencyStats {
@@ -27,6 +28,13 @@ struct LatencyStats {
 };
 /// Mean, median and 95th percentile (nearest-rank) of the samples; zeros when empty.
 LatencyStats summarize_latency(std::vector<double> samples_ms);
+
+/// Part `index` of `count` of an evaluation that is spread over processes or machines: the clouds
+/// whose position in the whole list is index modulo count (worlds interleave, so shards are alike).
+struct Shard {
+  std::size_t index = 0, count = 1;  ///< count 1: the whole evaluation
+  std::size_t clouds = 0;            ///< clouds of the whole evaluation (a shard's: so a merge knows all came)
+};
 
 struct EvaluationReport {
   std::string method;       ///< "analytical" or "learned"
@@ -37,6 +45,7 @@ struct EvaluationReport {
   std::vector<DatasetMetrics> sets;  ///< one per directory of `data` (a directory without clouds: zeros)
   LatencyStats latency;
   double peak_rss_mb = 0;
+  Shard shard;  ///< which part of the evaluation this report holds
 };
 
 /// Fills summary, sets and latency from clouds. Throws InputError when there is no cloud or a
@@ -45,7 +54,8 @@ void finalize(EvaluationReport& report);
 
 /// Keys: method, variant, data[] (directories), clouds[] (each with `set`, the index of its directory),
 /// mean{precision,recall,f1,iou}, pooled{tp,fp,tn,fn,precision,recall,f1,iou},
-/// sets[]{data,clouds,mean,pooled} (per directory), latency_ms{mean,median,p95,max}, peak_rss_mb.
+/// sets[]{data,clouds,mean,pooled} (per directory), latency_ms{mean,median,p95,max}, peak_rss_mb;
+/// a shard's report (shard.count > 1) also shard{index,count,clouds} and each cloud's `index`.
 nlohmann::json to_json(const EvaluationReport& report);
 /// One row per cloud: file,points,valid,tp,fp,tn,fn,precision,recall,f1,iou,latency_ms,data
 /// (data: the cloud's directory as given).
