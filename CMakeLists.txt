@@ -155,6 +155,13 @@ if(TRUSSSEG_HAVE_TORCH)
     target_compile_options(${room} PRIVATE -fno-semantic-interposition)
   endforeach()
   target_link_libraries(trussseg_learn PUBLIC trussseg_all nlohmann_json::nlohmann_json ${TORCH_LIBRARIES})
+  # Data-parallel training (src/learn/distributed.cpp) uses libtorch's c10d Gloo process group, whose
+  # headers need Gloo's (libgloo-dev) and USE_C10D_GLOO; the code itself is in libtorch_cpu.
+  find_path(TRUSSSEG_GLOO_INCLUDE_DIR gloo/allreduce.h)
+  if(NOT TRUSSSEG_GLOO_INCLUDE_DIR)
+    message(FATAL_ERROR "gloo/allreduce.h not found: install libgloo-dev (scripts/install-deps.sh), or configure with -DTRUSSSEG_WITH_TORCH=OFF")
+  endif()
+  set_source_files_properties(src/learn/distributed.cpp PROPERTIES COMPILE_DEFINITIONS USE_C10D_GLOO)
   # libtorch's headers are not warning-clean; keep our own warnings visible.
   target_include_directories(trussseg_learn SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
 endif()

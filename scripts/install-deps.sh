@@ -13,7 +13,8 @@ core=(
   libgtest-dev libgmock-dev libbenchmark-dev libsdformat-dev
   clang-14 libclang-rt-14-dev
 )
-learn=(libtorch-dev libopenblas0-pthread)
+# libgloo-dev: the headers of libtorch's c10d Gloo process group (data-parallel training).
+learn=(libtorch-dev libopenblas0-pthread libgloo-dev)
 peers=(python3 python3-numpy python3-open3d python3-sklearn python3-png)
 # The Python module (python/) and its pytest suites (tests/python).
 python=(pybind11-dev python3-dev python3-pytest)

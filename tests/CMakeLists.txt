@@ -28,14 +28,15 @@ if(TRUSSSEG_HAVE_TORCH)
 endif()
 
 # Command-line tests (exit codes, messages, end-to-end runs): tests/cli/NAME.sh, run with the CLI's path.
-# train.sh, thresholds.sh, learn_overfit.sh and readme.sh (the README's quick start: a learned model, the Python
+# train.sh, train_distributed.sh, thresholds.sh, learn_overfit.sh and readme.sh (the README's quick start: a learned model, the Python
 # module and the ROS programs) need the learned methods: they are learning tests (not in `-L core`),
 # registered whenever they were asked for (TRUSSSEG_WITH_TORCH), and fail where libtorch was not found.
 file(GLOB TRUSSSEG_CLI_TESTS CONFIGURE_DEPENDS cli/*.sh)
 foreach(script ${TRUSSSEG_CLI_TESTS})
   get_filename_component(name ${script} NAME_WE)
   set(labels "core;cli")
-  if(name STREQUAL "train" OR name STREQUAL "thresholds" OR name STREQUAL "readme" OR name STREQUAL "learn_overfit")
+  if(name STREQUAL "train" OR name STREQUAL "thresholds" OR name STREQUAL "readme" OR name STREQUAL "learn_overfit" OR
+     name STREQUAL "train_distributed")
     if(NOT TRUSSSEG_WITH_TORCH)
       continue()
     endif()

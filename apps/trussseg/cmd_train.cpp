@@ -1,9 +1,11 @@
 // trussseg train: the command line of training. The training itself runs in the learned-methods
 // plugin (learn/train.cpp), loaded only once the options are parsed and checked by CLI11.
+#include <cstdlib>
 #include <memory>
 
 #include "commands.hpp"
 #include "learn_plugin.hpp"
+#include "rank_launcher.hpp"
 
 namespace trussseg::cli {
 
@@ -80,7 +82,26 @@ void add_train_command(CLI::App& app) {
                   "time N optimiser steps (after one warm-up) on the scans of --data, print their latency and the "
                   "peak memory, write nothing (Table 4; with --init the model's own architecture, points and block)")
       ->check(CLI::Range(1, 100000));
-  cmd->callback([args, cmd] {
+  cmd->add_option("--world-size", args->opt.world_size,
+                  "data-parallel training: ranks in all (each reads its shard of the training scans; gradients are "
+                  "averaged over the ranks; rank 0 writes -o)")
+      ->capture_default_str();
+  cmd->add_option("--rank", args->opt.rank, "this process's rank, 0 to --world-size - 1")->capture_default_str();
+  cmd->add_option("--master", args->opt.master, "HOST:PORT where rank 0 listens and the ranks meet")
+      ->capture_default_str();
+  cmd->add_option("--dist-timeout", args->opt.dist_timeout,
+                  "seconds a rank waits for the others (meeting, each all-reduce) before it stops the run")
+      ->capture_default_str();
+  auto nproc = std::make_shared<int>(0);
+  cmd->add_option("--nproc", *nproc, "start this many local ranks of this command (loopback) and wait for them");
+  cmd->callback([args, cmd, nproc] {
+    if (args->bench_steps > 0 && (args->opt.world_size > 1 || *nproc > 0))
+      throw InputError("--bench-steps: not with --world-size or --nproc (it times one process's steps)");
+    if (*nproc > 0) {
+      if (cmd->count("--world-size") || cmd->count("--rank"))
+        throw InputError("--nproc: not with --world-size or --rank (it sets them for each rank)");
+      std::exit(launch_local_ranks(*nproc, cmd->count("--master") ? args->opt.master : ""));
+    }
     args->points_given = cmd->count("--points") > 0;
     args->block_given = cmd->count("--block") > 0;
     args->lr_given = cmd->count("--lr") > 0;

@@ -16,11 +16,13 @@
 #include "trussseg/learn/batchnorm_stats.hpp"
 #include "trussseg/learn/blocks.hpp"
 #include "trussseg/learn/device.hpp"
+#include "trussseg/learn/distributed.hpp"
 #include "trussseg/learn/input.hpp"
 #include "trussseg/learn/lovasz.hpp"
 #include "trussseg/learn/model_dir.hpp"
 #include "trussseg/learn/precision.hpp"
 #include "trussseg/learn/ptv3.hpp"
+#include "trussseg/learn/shard.hpp"
 
 namespace trussseg::learn {
 
@@ -159,7 +161,7 @@ void add_training_sample(BatchBuilder& builder, const ScanData& scan, const Trai
 /// Forward, loss, backward and update of one batch; returns the loss. The loss is BCE (paper
 /// §6.1.2), plus Lovász-softmax for PTv3 as Pointcept trains it (`lovasz`).
 double optimiser_step(SegmentationNet& model, torch::optim::Optimizer& optim, const BatchBuilder& builder,
-                      const torch::Device& device, bool lovasz, Precision precision) {
+                      const torch::Device& device, bool lovasz, Precision precision, ProcessGroup* group = nullptr) {
   torch::Tensor logits;
   {
     // The forward pass in the chosen precision; autograd runs the backward in the types it recorded.
@@ -176,6 +178,7 @@ double optimiser_step(SegmentationNet& model, torch::optim::Optimizer& optim, co
   }
   optim.zero_grad();
   loss.backward();
+  if (group) group->average_gradients(model);  // every rank then takes the same step
   optim.step();
   return loss.item<double>();
 }
@@ -249,13 +252,14 @@ ScanEval evaluate_scan(SegmentationNet& net, const ModelSpec& spec, const ScanDa
   return r;
 }
 
-// What makes a resumed run the same run: the network and every setting that shapes the steps.
+// What makes a resumed run the same run: the network and every setting that shapes the steps (the
+// world size too: each step averages the batches of all ranks).
 // Epochs, patience, the device and the votes of the final threshold choice may change between
 // sessions (a longer or shorter run, another machine, thresholds on averaged scores).
 nlohmann::json run_settings(const TrainOptions& o) {
   return {{"architecture", to_json(o.model)}, {"points", o.points},   {"batch", o.batch},
           {"samples_per_scan", o.samples_per_scan}, {"lr", o.lr},     {"weight_decay", o.weight_decay},
-          {"seed", o.seed},     {"rotate", o.rotate}, {"jitter", o.jitter}};
+          {"seed", o.seed},     {"rotate", o.rotate}, {"jitter", o.jitter}, {"world_size", o.world_size}};
 }
 
 // A resumed run whose options differ from the interrupted one would train another network or
@@ -302,6 +306,22 @@ void load_resumed(SegmentationNet& net, torch::optim::Optimizer& optim, const Tr
   load_optimizer(optim, out_dir / "optimizer.pt", device);
   const auto best = make_model_checked(opt.model, out_dir.string());
   load_weights(*best, out_dir / "model.pt", device);
+}
+
+// This rank's part of the epochs: all of them when alone.
+ShardPlan shard_plan(const TrainOptions& o, std::size_t local_scans) {
+  ShardPlan p;
+  p.samples_per_scan = o.samples_per_scan;
+  p.batch = o.batch;
+  p.total_scans = local_scans;
+  if (o.group) {
+    p.world = o.group->size();
+    p.rank = o.group->rank();
+    p.total_scans = std::size_t(o.group->sum({double(local_scans)})[0]);
+    if (shard_positions(p.total_scans, p.world, p.rank).size() != local_scans)
+      throw std::logic_error("train: rank " + std::to_string(p.rank) + " holds another shard than its own");
+  }
+  return p;
 }
 
 }  // namespace
@@ -353,30 +373,31 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
   }
 
   SegmentationNet& model = *net;
-  const std::size_t draws = train.size() * std::size_t(opt.samples_per_scan);
-  const std::size_t steps = (draws + std::size_t(opt.batch) - 1) / std::size_t(opt.batch);
+  ProcessGroup* group = opt.group;
+  if (group) group->broadcast_state(*net);  // one set of weights, whatever each rank loaded
+  const ShardPlan plan = shard_plan(opt, train.size());
+  const std::size_t steps = plan_epoch(plan, opt.seed, 1).steps;
   const OneCycleSchedule one_cycle(std::int64_t(steps) * opt.epochs, {});
   for (int epoch = int(logs.size()) + 1; epoch <= opt.epochs && !stop.should_stop(); ++epoch) {
     const auto t0 = std::chrono::steady_clock::now();
     if (!transformer) set_lr(optim, plateau.lr());
     // PTv3 draws in its forward pass (DropPath, the order shuffle): a generator seeded per epoch
     // makes a resumed run draw what the uninterrupted one drew.
-    if (transformer) torch::manual_seed(opt.seed * 1000003ull + std::uint64_t(epoch));
+    if (transformer) torch::manual_seed(opt.seed * 1000003ull + std::uint64_t(epoch) + 7919ull * std::uint64_t(plan.rank));
     net->train();
-    std::mt19937_64 rng(opt.seed * 1000003ull + std::uint64_t(epoch));
-    // Each scan appears samples_per_scan times, anywhere in the epoch.
-    std::vector<std::size_t> order(draws);
-    for (std::size_t k = 0; k < draws; ++k) order[k] = k % train.size();
-    std::shuffle(order.begin(), order.end(), rng);
+    // Each scan appears samples_per_scan times, anywhere in the epoch; each draw has its own generator.
+    const EpochDraws draws = plan_epoch(plan, opt.seed, epoch);
     double loss_sum = 0;
     std::size_t loss_count = 0;
     for (std::size_t step = 0; step < steps; ++step) {
       BatchBuilder builder(opt.model.features, net->centred_input());
-      for (std::size_t k = step * std::size_t(opt.batch); k < std::min(order.size(), (step + 1) * std::size_t(opt.batch)); ++k)
-        add_training_sample(builder, train[order[k]], opt, rng);
+      for (std::size_t k = step * std::size_t(opt.batch); k < std::min(draws.draws.size(), (step + 1) * std::size_t(opt.batch)); ++k) {
+        std::mt19937_64 rng(draws.draws[k].seed);
+        add_training_sample(builder, train[draws.draws[k].scan], opt, rng);
+      }
       if (transformer)
         set_one_cycle(*ptv3_optim.optim, ptv3_optim.peak, one_cycle, std::int64_t(epoch - 1) * std::int64_t(steps) + std::int64_t(step));
-      const double l = optimiser_step(model, optim, builder, device, transformer != nullptr, precision);
+      const double l = optimiser_step(model, optim, builder, device, transformer != nullptr, precision, group);
       if (!std::isfinite(l)) throw std::runtime_error("training diverged (non-finite loss) in epoch " + std::to_string(epoch));
       loss_sum += l;
       ++loss_count;
@@ -384,12 +405,18 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
     }
 
     if (opt.model.voxel_input()) recompute_batchnorm_stats(model, opt.model, train, opt.batchnorm_scans, device, precision);
+    if (group) group->average_buffers(*net);  // the ranks' BatchNorm statistics, so all validate alike
     net->eval();
+    // A group's ranks score every world-th validation scan each and add up.
     double val_loss = 0, val_iou = 0;
-    for (std::size_t v = 0; v < val.size(); ++v) {
+    for (std::size_t v = std::size_t(plan.rank); v < val.size(); v += std::size_t(plan.world)) {
       const ScanEval e = evaluate_scan(model, opt.model, val[v], opt.points, device, precision, opt.seed + v);
       val_loss += e.loss;
       val_iou += metrics(confusion(val[v].truth, threshold_scores(e.score, 0.5))).iou;
+    }
+    if (group) {
+      const std::vector<double> sums = group->sum({val_loss, val_iou, loss_sum, double(loss_count)});
+      val_loss = sums[0], val_iou = sums[1], loss_sum = sums[2], loss_count = std::size_t(sums[3]);
     }
     val_loss /= double(val.size());
     val_iou /= double(val.size());
@@ -409,6 +436,10 @@ TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<S
     if (cb.on_epoch) cb.on_epoch(log);
   }
 
+  if (group && group->rank() > 0) {
+    for (const auto& p : {ckpt, optim_ckpt, state_path}) fs::remove(p);
+    return {};  // rank 0 chooses the thresholds and writes the model
+  }
   // Thresholds and validation metrics of the best weights.
   load_weights(*net, best_path, device);
   net->eval();

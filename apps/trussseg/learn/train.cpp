@@ -13,6 +13,7 @@
 
 #include "data_dirs.hpp"
 #include "learn/plugin.hpp"
+#include "learn/train_group.hpp"
 #include "trussseg/core/error.hpp"
 #include "trussseg/eval/report.hpp"
 #include "trussseg/io/atomic_file.hpp"
@@ -155,11 +156,14 @@ void run_train(const TrainRequest& a) {
     return;
   }
   if (a.out.empty()) throw InputError("-o/--out: required (the model directory to write; run 'trussseg train --help')");
+  const RankRun rank_run = join_rank_run(a);  // rank 0 writes into -o, the others into their own
+  const fs::path& out = rank_run.dir;
+  opt.group = rank_run.group.get();
   // A run records beside its checkpoints what its options alone cannot rebuild: the network and its
   // input (a fine-tuned network is its base's, not the defaults'), the normals and the base, so that
   // `--resume` (which takes no --init) continues the same network on the same features and the
   // model still describes itself as fine-tuned; removed with the checkpoints when the model is written.
-  const fs::path run_path = fs::path(a.out) / "run.json";
+  const fs::path run_path = out / "run.json";
   if (opt.resume && fs::exists(run_path)) {
     if (!a.shape_option_given.empty())
       throw InputError(a.shape_option_given + ": not with --resume (a resumed run keeps its own: " + run_path.string() +
@@ -183,15 +187,24 @@ void run_train(const TrainRequest& a) {
                        learn::to_string(opt.model.features) + ") run, not " + a.model + " (" +
                        learn::to_string(features) + ")");
   }
-  if (opt.resume) learn::check_resumable(opt, a.out);  // before the slow loading
+  if (opt.resume) learn::check_resumable(opt, out);  // before the slow loading
   std::vector<fs::path> files = data_files(a.data);
   if (a.max_scans > 0 && files.size() > a.max_scans) files.resize(a.max_scans);
   if (files.size() < 2)
     throw InputError("--data " + data_text(a.data) + ": needs at least 2 scans (training and validation)");
   auto [train_idx, val_idx] = learn::split_dataset(files.size(), a.val_split, opt.seed);
-  const bool tty = ::isatty(::fileno(stderr));
+  if (opt.group) {
+    opt.group->require_same("options", group_fingerprint(a, files.size()),
+                            "--rank " + std::to_string(opt.rank) + ": its options or --data differ from rank 0's");
+    if (train_idx.size() < std::size_t(opt.world_size))
+      throw InputError("--world-size " + std::to_string(opt.world_size) + ": more ranks than the " +
+                       std::to_string(train_idx.size()) + " training scans");
+  }
+  const std::vector<bool> to_read = files_to_read(files.size(), train_idx, rank_run);
+  const bool tty = rank_run.lead && ::isatty(::fileno(stderr));
   std::vector<learn::ScanData> train, val;
   for (std::size_t i = 0; i < files.size(); ++i) {
+    if (!to_read[i]) continue;  // another rank's training scan
     const PointCloud cloud = read_pcd(files[i]);
     if (!cloud.has(a.label_field))
       throw InputError(files[i].string() + ": no field '" + a.label_field + "' (--label-field)");
@@ -205,19 +218,21 @@ void run_train(const TrainRequest& a) {
   if (opt.model.block > 0) std::snprintf(per, sizeof per, "block of %g m", double(opt.model.block));
   if (opt.model.train_crop() > 0)
     std::snprintf(per, sizeof per, "training crop of %g m", double(opt.model.train_crop()));
-  std::fprintf(stderr, "train: %s (%s) on %zu scans, %zu for validation, %d points per %s\n", a.model.c_str(),
-               learn::to_string(features).c_str(), train.size(), val.size(), opt.points, per);
+  if (rank_run.lead)
+    std::fprintf(stderr, "train: %s (%s) on %zu scans, %zu for validation, %d points per %s%s\n", a.model.c_str(),
+                 learn::to_string(features).c_str(), train_idx.size(), val.size(), opt.points, per,
+                 opt.group ? (", " + std::to_string(opt.world_size) + " ranks").c_str() : "");
 
   learn::TrainCallbacks cb;
   const int epochs = opt.epochs;
-  cb.on_step = [&](int epoch, int step, int steps, double loss) {
+  if (rank_run.lead) cb.on_step = [&](int epoch, int step, int steps, double loss) {
     if (!tty) return;
     const int width = 30, filled = steps > 0 ? width * step / steps : width;
     std::fprintf(stderr, "\repoch %d/%d [%s%s] %d/%d loss %.4f ", epoch, epochs,
                  std::string(std::size_t(filled), '#').c_str(), std::string(std::size_t(width - filled), '.').c_str(),
                  step, steps, loss);
   };
-  cb.on_epoch = [&](const learn::EpochLog& e) {
+  if (rank_run.lead) cb.on_epoch = [&](const learn::EpochLog& e) {
     std::fprintf(stderr, "%sepoch %d/%d: train loss %.4f, val loss %.4f, val IoU %.2f %%, lr %.1e, %.1f s\n",
                  tty ? "\r\033[K" : "", e.epoch, epochs, e.train_loss, e.val_loss, 100 * e.val_iou, e.lr, e.seconds);
   };
@@ -226,10 +241,11 @@ void run_train(const TrainRequest& a) {
                        {"points", opt.points},
                        {"normals", learn::normals_to_json(normals)}};
     if (!initialized_from.is_null()) run["initialized_from"] = initialized_from;
-    fs::create_directories(a.out);
+    fs::create_directories(out);
     write_file_atomically(run_path, [&](std::ostream& o) { o << run.dump(2) << '\n'; });
   }
-  const learn::TrainSummary s = learn::train_model(train, val, opt, a.out, cb);
+  const learn::TrainSummary s = learn::train_model(train, val, opt, out, cb);
+  if (!rank_run.lead) return;  // rank 0 writes the model
 
   // One directory: its name and dataset.json as before; several: a list of each.
   nlohmann::json dirs = nlohmann::json::array(), datasets = nlohmann::json::array();
@@ -240,7 +256,7 @@ void run_train(const TrainRequest& a) {
   nlohmann::json data{{"directory", a.data.size() == 1 ? dirs[0] : dirs},
                       {"label_field", a.label_field},
                       {"scans", files.size()},
-                      {"train_scans", train.size()},
+                      {"train_scans", train_idx.size()},
                       {"val_scans", val.size()},
                       {"val_split", a.val_split},
                       {"points_per_scan_mean", 0},
@@ -248,7 +264,7 @@ void run_train(const TrainRequest& a) {
   std::size_t valid = 0;
   for (const auto* set : {&train, &val})
     for (const auto& sc : *set) valid += sc.valid.size();
-  data["points_per_scan_mean"] = double(valid) / double(files.size());
+  data["points_per_scan_mean"] = double(valid) / double(train.size() + val.size());  // a rank's: its scans
   nlohmann::json meta = learn::describe_model(opt.model, opt, normals, s, data);
   if (!initialized_from.is_null()) meta["training"]["initialized_from"] = initialized_from;
   meta["program"] = std::string("trussseg ") + kVersion;

@@ -37,6 +37,14 @@ struct TrainSettings {
   /// Weights to start from instead of a random initialisation (fine-tuning: a trained model's
   /// model.pt, same architecture). Optimiser, schedule and epochs start afresh. Empty: random.
   std::string init_weights;
+  /// Data-parallel training (learn/distributed.hpp): this process is rank `rank` of `world_size`,
+  /// which meet at `master` ("HOST:PORT", where rank 0 listens). 1: a run of its own.
+  int world_size = 1;
+  int rank = 0;
+  std::string master = "127.0.0.1:29500";
+  /// Seconds any rank waits for the others (the rendezvous, each all-reduce) before it stops the
+  /// run; a rank that dies is noticed at once, one that hangs after this long.
+  double dist_timeout = 300;
 };
 
 }  // namespace trussseg::learn

@@ -14,12 +14,17 @@
 #include "trussseg/learn/schedule.hpp"
 #include "trussseg/learn/train_settings.hpp"
 
+namespace trussseg::learn { class ProcessGroup; }
+
 namespace trussseg::learn {
 
 /// The settings of train_settings.hpp plus what no command line sets: the network and the schedule.
 struct TrainOptions : TrainSettings {
   ModelSpec model;
   ReduceLrOnPlateau::Config plateau;
+  /// Data-parallel training (distributed.hpp): this rank's group, not owned; `train` is then this
+  /// rank's shard of the training scans (shard.hpp) and `val` all the validation scans. Null: alone.
+  ProcessGroup* group = nullptr;
 };
 
 struct EpochLog {
@@ -60,7 +65,8 @@ std::vector<double> time_train_steps(const std::vector<ScanData>& train, const T
 void check_resumable(const TrainOptions& options, const std::filesystem::path& out_dir);
 
 /// Trains into out_dir: checkpoint.pt + train_state.json after every epoch (atomically; removed when
-/// training completes), best weights in model.pt, epochs.csv. Writes no model.json: the caller adds
+/// training completes), best weights in model.pt, epochs.csv. In a group every rank writes these
+/// into its own out_dir, and only rank 0 chooses the thresholds (the others return no summary). Writes no model.json: the caller adds
 /// the description it knows (data, command) with write_model_dir().
 TrainSummary train_model(const std::vector<ScanData>& train, const std::vector<ScanData>& val,
                          const TrainOptions& options, const std::filesystem::path& out_dir,

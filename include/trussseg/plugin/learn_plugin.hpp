@@ -41,7 +41,7 @@ struct TrainRequest {
   learn::TrainSettings opt;
 };
 
-inline constexpr int kLearnPluginVersion = 8;
+inline constexpr int kLearnPluginVersion = 9;
 
 /// What the plugin's entry point returns. Both functions throw InputError on bad input.
 struct LearnPlugin {

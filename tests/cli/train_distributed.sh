@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# train --world-size/--rank/--master on loopback: a rank killed mid-run stops the others within a
+# bounded time with one line and exit 2, rank 0's last checkpoint resumes with the whole group
+# (--nproc 2 --resume) to the end; a group that never forms, options that differ between ranks and
+# bad group options are refused with one line. The weights of a group against one process:
+# tests/learn/test_distributed.cpp. Run as: bash train_distributed.sh TRUSSSEG SRCDIR
+set -u
+T="$1"
+. "$(dirname "$0")/lib/common.sh"
+py=/usr/bin/python3
+tiny_sensor "$dir/tiny.yaml"
+check sim "$T" simulate --scene ortho-test --sensor "$dir/tiny.yaml" --seed 3 --count 5 --out "$dir/data"
+port=$($py -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+# --resume keeps the run's own --block and --points (run.json): `again` is the command without them.
+again=(train --model pointnet --features V --batch 2 --threads 1 --early-stop 1000 --data "$dir/data")
+train=("${again[@]}" --block 0 --points 128)
+
+# Two ranks by hand; rank 1 is killed once rank 0 has written its first checkpoint.
+"$T" "${train[@]}" --epochs 60 -o "$dir/m" --world-size 2 --rank 0 --master "127.0.0.1:$port" \
+  --dist-timeout 60 >/dev/null 2>"$dir/rank0.err" &
+r0=$!
+"$T" "${train[@]}" --epochs 60 -o "$dir/m" --world-size 2 --rank 1 --master "127.0.0.1:$port" \
+  --dist-timeout 60 >/dev/null 2>&1 &
+r1=$!
+for _ in $(seq 1 600); do [ -f "$dir/m/checkpoint.pt" ] && break; sleep 0.1; done
+[ -f "$dir/m/checkpoint.pt" ] || { echo "FAIL: no checkpoint within 60 s"; fail=1; }
+kill -9 "$r1"
+wait "$r1" 2>/dev/null
+start=$(date +%s)
+# Rank 0 notices at its next all-reduce, far sooner than --dist-timeout: a dead peer closes its sockets.
+( sleep 30; kill -9 "$r0" 2>/dev/null ) &
+watchdog=$!
+wait "$r0"
+rc=$?
+kill "$watchdog" 2>/dev/null
+took=$(( $(date +%s) - start ))
+# stderr holds rank 0's epoch lines, then one error line.
+lines=$(grep -c "error" "$dir/rank0.err")
+if [ "$rc" -ne 2 ] || [ "$lines" -ne 1 ] || ! tail -n 1 "$dir/rank0.err" | grep -q "rank 0 lost the process group.*--resume"; then
+  echo "FAIL lost-rank: rank 0 rc=$rc after ${took} s, $lines error lines, wanted exit 2 and one line:"
+  sed 's/^/  | /' "$dir/rank0.err" | head -5
+  fail=1
+fi
+[ "$took" -le 20 ] || { echo "FAIL lost-rank: rank 0 took ${took} s to stop"; fail=1; }
+[ -f "$dir/m/checkpoint.pt" ] && [ -f "$dir/m/train_state.json" ] || { echo "FAIL: no resumable checkpoint left"; fail=1; }
+done_epochs=$(($(wc -l <"$dir/m/epochs.csv") - 1))
+[ "$done_epochs" -lt 60 ] || { echo "FAIL: the run had ended before the kill"; fail=1; }
+
+# The whole group resumes from rank 0's checkpoint (rank 1's own directory is gone) and finishes.
+check resume "$T" "${again[@]}" --epochs 60 -o "$dir/m" --nproc 2 --resume
+[ -f "$dir/m/model.json" ] && [ ! -e "$dir/m/checkpoint.pt" ] || { echo "FAIL resume: no finished model"; fail=1; }
+rows=$(($(wc -l <"$dir/m/epochs.csv") - 1))
+[ "$rows" -eq 60 ] || { echo "FAIL resume: $rows epochs in epochs.csv, wanted 60"; fail=1; }
+$py -c 'import json,sys; m=json.load(open(sys.argv[1])); assert m["data"]["train_scans"] == 4, m["data"]' \
+  "$dir/m/model.json" || fail=1
+
+# A group that never forms: rank 0 alone gives up after --dist-timeout.
+EXPECT_TIMEOUT=30 expect_fail alone "--master 127.0.0.1:$port: rank 0 could not join the 2 ranks" \
+  "${train[@]}" --epochs 1 -o "$dir/alone" --world-size 2 --rank 0 --master "127.0.0.1:$port" --dist-timeout 2
+# Ranks started with different options: rank 1 says so; launched together, the launcher exits 2.
+"$T" "${train[@]}" --epochs 2 -o "$dir/x" --world-size 2 --rank 0 --master "127.0.0.1:$port" --dist-timeout 20 \
+  >/dev/null 2>&1 &
+r0=$!
+EXPECT_TIMEOUT=30 expect_fail differ "--rank 1: its options or --data differ from rank 0's" \
+  "${train[@]}" --epochs 3 -o "$dir/x" --world-size 2 --rank 1 --master "127.0.0.1:$port" --dist-timeout 20
+wait "$r0"
+[ $? -eq 2 ] || { echo "FAIL differ: rank 0 did not stop with exit 2"; fail=1; }
+
+expect_fail bad-master "--master nohost: must be HOST:PORT" "${train[@]}" -o "$dir/x" --world-size 2 --master nohost
+expect_fail bad-rank "--rank 2: must be in [0, 2)" "${train[@]}" -o "$dir/x" --world-size 2 --rank 2
+expect_fail nproc-rank "--nproc: not with --world-size or --rank" "${train[@]}" -o "$dir/x" --nproc 2 --rank 1
+expect_fail bench "--bench-steps: not with --world-size or --nproc" "${train[@]}" --bench-steps 2 --world-size 2
+expect_fail too-many "--world-size 5: more ranks than the 4 training scans" "${train[@]}" -o "$dir/x" --nproc 5
+exit $fail
