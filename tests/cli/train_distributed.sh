@@ -51,7 +51,8 @@ check resume "$T" "${again[@]}" --epochs 60 -o "$dir/m" --nproc 2 --resume
 [ -f "$dir/m/model.json" ] && [ ! -e "$dir/m/checkpoint.pt" ] || { echo "FAIL resume: no finished model"; fail=1; }
 rows=$(($(wc -l <"$dir/m/epochs.csv") - 1))
 [ "$rows" -eq 60 ] || { echo "FAIL resume: $rows epochs in epochs.csv, wanted 60"; fail=1; }
-$py -c 'import json,sys; m=json.load(open(sys.argv[1])); assert m["data"]["train_scans"] == 4, m["data"]' \
+$py -c 'import json,sys; m=json.load(open(sys.argv[1])); assert m["data"]["train_scans"] == 4, m["data"]
+assert (m["training"]["world_size"], m["training"]["batch"]) == (2, 2), m["training"]' \
   "$dir/m/model.json" || fail=1
 
 # A group that never forms: rank 0 alone gives up after --dist-timeout.

@@ -267,6 +267,7 @@ void run_train(const TrainRequest& a) {
   data["points_per_scan_mean"] = double(valid) / double(train.size() + val.size());  // a rank's: its scans
   nlohmann::json meta = learn::describe_model(opt.model, opt, normals, s, data);
   if (!initialized_from.is_null()) meta["training"]["initialized_from"] = initialized_from;
+  if (opt.group) meta["training"]["world_size"] = opt.world_size;  // `batch` is then each rank's
   meta["program"] = std::string("trussseg ") + kVersion;
   learn::write_model_dir(a.out, meta);
   fs::remove(run_path);
