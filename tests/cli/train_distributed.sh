@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# train --world-size/--rank/--master on loopback: a rank killed mid-run stops the others within a
-# bounded time with one line and exit 2, rank 0's last checkpoint resumes with the whole group
+# train --world-size/--rank/--master on loopback: a rank killed mid-run (rank 1, or rank 0 that holds
+# the store) stops the others within a bounded time with one line and exit 2, rank 0's last checkpoint resumes with the whole group
 # (--nproc 2 --resume) to the end; a group that never forms, options that differ between ranks and
 # bad group options are refused with one line. The weights of a group against one process:
 # tests/learn/test_distributed.cpp. Run as: bash train_distributed.sh TRUSSSEG SRCDIR
@@ -54,6 +54,30 @@ rows=$(($(wc -l <"$dir/m/epochs.csv") - 1))
 $py -c 'import json,sys; m=json.load(open(sys.argv[1])); assert m["data"]["train_scans"] == 4, m["data"]
 assert (m["training"]["world_size"], m["training"]["batch"]) == (2, 2), m["training"]' \
   "$dir/m/model.json" || fail=1
+
+# Rank 0 (which also holds the store) killed: rank 1 stops within the same bound.
+port2=$($py -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+"$T" "${train[@]}" --epochs 60 -o "$dir/k" --world-size 2 --rank 0 --master "127.0.0.1:$port2" >/dev/null 2>&1 &
+r0=$!
+"$T" "${train[@]}" --epochs 60 -o "$dir/k" --world-size 2 --rank 1 --master "127.0.0.1:$port2" >/dev/null \
+  2>"$dir/rank1.err" &
+r1=$!
+for _ in $(seq 1 600); do [ -f "$dir/k/checkpoint.pt" ] && break; sleep 0.1; done
+kill -9 "$r0"
+wait "$r0" 2>/dev/null
+start=$(date +%s)
+( sleep 30; kill -9 "$r1" 2>/dev/null ) &
+watchdog=$!
+wait "$r1"
+rc=$?
+kill "$watchdog" 2>/dev/null
+took=$(( $(date +%s) - start ))
+if [ "$rc" -ne 2 ] || [ "$(wc -l <"$dir/rank1.err")" -ne 1 ] || ! grep -q "rank 1 lost the process group" "$dir/rank1.err" ||
+   [ "$took" -gt 20 ]; then
+  echo "FAIL lost-rank-0: rank 1 rc=$rc after ${took} s:"
+  sed 's/^/  | /' "$dir/rank1.err" | head -5
+  fail=1
+fi
 
 # A group that never forms: rank 0 alone gives up after --dist-timeout.
 EXPECT_TIMEOUT=30 expect_fail alone "--master 127.0.0.1:$port: rank 0 could not join the 2 ranks" \
