@@ -10,38 +10,53 @@ T="$1"
 py=/usr/bin/python3
 tiny_sensor "$dir/tiny.yaml"
 check sim "$T" simulate --scene ortho-test --sensor "$dir/tiny.yaml" --seed 3 --count 5 --out "$dir/data"
-port=$($py -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 # --resume keeps the run's own --block and --points (run.json): `again` is the command without them.
 again=(train --model pointnet --features V --batch 2 --threads 1 --early-stop 1000 --data "$dir/data")
 train=("${again[@]}" --block 0 --points 128)
 
-# Two ranks by hand; rank 1 is killed once rank 0 has written its first checkpoint.
-"$T" "${train[@]}" --epochs 60 -o "$dir/m" --world-size 2 --rank 0 --master "127.0.0.1:$port" \
-  --dist-timeout 60 >/dev/null 2>"$dir/rank0.err" &
-r0=$!
-"$T" "${train[@]}" --epochs 60 -o "$dir/m" --world-size 2 --rank 1 --master "127.0.0.1:$port" \
-  --dist-timeout 60 >/dev/null 2>&1 &
-r1=$!
-for _ in $(seq 1 600); do [ -f "$dir/m/checkpoint.pt" ] && break; sleep 0.1; done
-[ -f "$dir/m/checkpoint.pt" ] || { echo "FAIL: no checkpoint within 60 s"; fail=1; }
-kill -9 "$r1"
-wait "$r1" 2>/dev/null
-start=$(date +%s)
-# Rank 0 notices at its next all-reduce, far sooner than --dist-timeout: a dead peer closes its sockets.
-( sleep 30; kill -9 "$r0" 2>/dev/null ) &
-watchdog=$!
-wait "$r0"
-rc=$?
-kill "$watchdog" 2>/dev/null
-took=$(( $(date +%s) - start ))
-# stderr holds rank 0's epoch lines, then one error line.
-lines=$(grep -c "error" "$dir/rank0.err")
-if [ "$rc" -ne 2 ] || [ "$lines" -ne 1 ] || ! tail -n 1 "$dir/rank0.err" | grep -q "rank 0 lost the process group.*--resume"; then
-  echo "FAIL lost-rank: rank 0 rc=$rc after ${took} s, $lines error lines, wanted exit 2 and one line:"
-  sed 's/^/  | /' "$dir/rank0.err" | head -5
-  fail=1
-fi
-[ "$took" -le 20 ] || { echo "FAIL lost-rank: rank 0 took ${took} s to stop"; fail=1; }
+free_port() { $py -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
+
+# lose_rank OUT VICTIM: ranks 0 and 1 of a 60-epoch run into OUT, by hand (rank R's stderr in
+# $dir/rankR.err); VICTIM is killed (-9) once OUT has its first checkpoint, and the other rank must
+# stop on its own, at its next all-reduce (a dead peer closes its sockets), far sooner than
+# --dist-timeout. Sets rc (the survivor's exit code) and took (its seconds after the kill).
+lose_rank() {
+  local out="$1" victim="$2" at pids=()
+  at="127.0.0.1:$(free_port)"
+  for r in 0 1; do
+    "$T" "${train[@]}" --epochs 60 -o "$out" --world-size 2 --rank $r --master "$at" --dist-timeout 60 \
+      >/dev/null 2>"$dir/rank$r.err" &
+    pids+=($!)
+  done
+  for _ in $(seq 1 600); do [ -f "$out/checkpoint.pt" ] && break; sleep 0.1; done
+  [ -f "$out/checkpoint.pt" ] || { echo "FAIL: no checkpoint within 60 s"; fail=1; }
+  kill -9 "${pids[$victim]}"
+  wait "${pids[$victim]}" 2>/dev/null
+  local survivor=${pids[$((1 - victim))]} start
+  start=$(date +%s)
+  ( sleep 30; kill -9 "$survivor" 2>/dev/null ) &
+  local watchdog=$!
+  wait "$survivor"
+  rc=$?
+  kill "$watchdog" 2>/dev/null
+  took=$(( $(date +%s) - start ))
+}
+
+# lost_line NAME RANK: the survivor RANK exited 2 within 20 s, its last stderr line (after rank 0's
+# epoch lines) its only error line, naming the lost group and --resume.
+lost_line() {
+  local err="$dir/rank$2.err" lines
+  lines=$(grep -c "error" "$err")
+  if [ "$rc" -ne 2 ] || [ "$lines" -ne 1 ] || [ "$took" -gt 20 ] ||
+     ! tail -n 1 "$err" | grep -q "rank $2 lost the process group.*--resume"; then
+    echo "FAIL $1: rank $2 rc=$rc after ${took} s, $lines error lines, wanted exit 2 and one line within 20 s:"
+    sed 's/^/  | /' "$err" | head -5
+    fail=1
+  fi
+}
+
+lose_rank "$dir/m" 1
+lost_line lost-rank-1 0
 [ -f "$dir/m/checkpoint.pt" ] && [ -f "$dir/m/train_state.json" ] || { echo "FAIL: no resumable checkpoint left"; fail=1; }
 done_epochs=$(($(wc -l <"$dir/m/epochs.csv") - 1))
 [ "$done_epochs" -lt 60 ] || { echo "FAIL: the run had ended before the kill"; fail=1; }
@@ -55,31 +70,12 @@ $py -c 'import json,sys; m=json.load(open(sys.argv[1])); assert m["data"]["train
 assert (m["training"]["world_size"], m["training"]["batch"]) == (2, 2), m["training"]' \
   "$dir/m/model.json" || fail=1
 
-# Rank 0 (which also holds the store) killed: rank 1 stops within the same bound.
-port2=$($py -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-"$T" "${train[@]}" --epochs 60 -o "$dir/k" --world-size 2 --rank 0 --master "127.0.0.1:$port2" >/dev/null 2>&1 &
-r0=$!
-"$T" "${train[@]}" --epochs 60 -o "$dir/k" --world-size 2 --rank 1 --master "127.0.0.1:$port2" >/dev/null \
-  2>"$dir/rank1.err" &
-r1=$!
-for _ in $(seq 1 600); do [ -f "$dir/k/checkpoint.pt" ] && break; sleep 0.1; done
-kill -9 "$r0"
-wait "$r0" 2>/dev/null
-start=$(date +%s)
-( sleep 30; kill -9 "$r1" 2>/dev/null ) &
-watchdog=$!
-wait "$r1"
-rc=$?
-kill "$watchdog" 2>/dev/null
-took=$(( $(date +%s) - start ))
-if [ "$rc" -ne 2 ] || [ "$(wc -l <"$dir/rank1.err")" -ne 1 ] || ! grep -q "rank 1 lost the process group" "$dir/rank1.err" ||
-   [ "$took" -gt 20 ]; then
-  echo "FAIL lost-rank-0: rank 1 rc=$rc after ${took} s:"
-  sed 's/^/  | /' "$dir/rank1.err" | head -5
-  fail=1
-fi
+# Rank 0, which also holds the store, killed: rank 1 stops within the same bound.
+lose_rank "$dir/k" 0
+lost_line lost-rank-0 1
 
 # A group that never forms: rank 0 alone gives up after --dist-timeout.
+port=$(free_port)
 EXPECT_TIMEOUT=30 expect_fail alone "--master 127.0.0.1:$port: rank 0 could not join the 2 ranks" \
   "${train[@]}" --epochs 1 -o "$dir/alone" --world-size 2 --rank 0 --master "127.0.0.1:$port" --dist-timeout 2
 # Ranks started with different options: rank 1 says so; launched together, the launcher exits 2.
