@@ -8,9 +8,7 @@ T="$1"
 . "$(dirname "$0")/lib/common.sh"
 py=/usr/bin/python3
 
-# Two worlds (seeds), of different sizes so that a mean over worlds and a mean over clouds differ.
-check sim-a "$T" simulate --scene crossed-test --count 3 --seed 5 --out "$dir/a"
-check sim-b "$T" simulate --scene crossed-test --count 1 --seed 6 --out "$dir/b"
+two_worlds 3 1
 
 check eval-a "$T" evaluate --mode wofine --data "$dir/a" -o "$dir/a.json"
 check eval-b "$T" evaluate --mode wofine --data "$dir/b" -o "$dir/b.json"

@@ -8,9 +8,7 @@ T="$1"
 . "$(dirname "$0")/lib/common.sh"
 py=/usr/bin/python3
 
-# Two worlds of different sizes: 5 clouds, so that 3 shards are uneven and cross the directories.
-check sim-a "$T" simulate --scene crossed-test --count 3 --seed 5 --out "$dir/a"
-check sim-b "$T" simulate --scene crossed-test --count 2 --seed 6 --out "$dir/b"
+two_worlds 3 2  # 5 clouds: 3 shards are uneven and cross the directories
 ev=(evaluate --mode wofine --data "$dir/a" "$dir/b")
 check whole "$T" "${ev[@]}" -o "$dir/whole.json" -o "$dir/whole.csv"
 for i in 0 1 2; do check "shard-$i" "$T" "${ev[@]}" --shard "$i/3" -o "$dir/s$i.json"; done

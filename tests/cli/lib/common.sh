@@ -82,3 +82,10 @@ kill_when() {
   kill -9 "$pid" 2>/dev/null
   wait "$pid" 2>/dev/null
 }
+
+# two_worlds COUNT_A COUNT_B: crossed-test worlds of seeds 5 and 6 in $dir/a and $dir/b (sizes differ
+# so that a mean over worlds and a mean over clouds differ).
+two_worlds() {
+  check sim-a "$T" simulate --scene crossed-test --count "$1" --seed 5 --out "$dir/a"
+  check sim-b "$T" simulate --scene crossed-test --count "$2" --seed 6 --out "$dir/b"
+}
