@@ -93,7 +93,7 @@ void add_train_command(CLI::App& app) {
                   "seconds a rank waits for the others (meeting, each all-reduce) before it stops the run")
       ->capture_default_str();
   auto nproc = std::make_shared<int>(0);
-  cmd->add_option("--nproc", *nproc, "start this many local ranks of this command (loopback) and wait for them");
+  cmd->add_option("--nproc", *nproc, "start this many local ranks of this command (loopback; --threads: cores / N unless given) and wait for them");
   cmd->callback([args, cmd, nproc] {
     if (args->bench_steps > 0 && (args->opt.world_size > 1 || *nproc > 0))
       throw InputError("--bench-steps: not with --world-size or --nproc (it times one process's steps)");

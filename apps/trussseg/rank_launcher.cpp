@@ -7,10 +7,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <thread>
 #include <vector>
 
 #include "trussseg/core/environment_error.hpp"
@@ -112,7 +114,14 @@ std::string read_text(const std::string& file) {
 int launch_local_ranks(int nproc, const std::string& master) {
   if (nproc < 1 || nproc > 1024) throw InputError("--nproc: must be in [1, 1024]");
   const std::string where = master.empty() ? "127.0.0.1:" + std::to_string(free_loopback_port()) : master;
-  const std::vector<std::string> base = own_arguments_without_nproc();
+  std::vector<std::string> base = own_arguments_without_nproc();
+  // Without --threads each rank would take one thread per core: N ranks share the cores instead.
+  const bool threads_given = std::any_of(base.begin(), base.end(), [](const std::string& a) {
+    return a == "--threads" || a.rfind("--threads=", 0) == 0;
+  });
+  if (!threads_given)
+    for (const std::string& a : {std::string("--threads"), std::to_string(std::max(1, int(std::thread::hardware_concurrency()) / nproc))})
+      base.push_back(a);
   const std::string tmp = std::filesystem::temp_directory_path() / ("trussseg-ranks-" + std::to_string(::getpid()));
   std::vector<Rank> ranks(static_cast<std::size_t>(nproc));
   for (int r = 0; r < nproc; ++r) {

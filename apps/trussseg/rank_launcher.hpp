@@ -1,6 +1,7 @@
 #pragma once
 // train --nproc N: starts N ranks of this same command on this machine (loopback, a free port),
-// each with --world-size N --rank R --master 127.0.0.1:PORT added; waits for all of them. When a
+// each with --world-size N --rank R --master 127.0.0.1:PORT added (and --threads cores / N unless
+// given); waits for all of them. When a
 // rank fails, the others are stopped and the launcher exits with that rank's code (its message is
 // the rank's own line).
 #include <string>
