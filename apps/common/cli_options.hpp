@@ -3,6 +3,9 @@
 // one -o/--out, unsigned options that refuse a sign, --jobs, preset lists in help texts.
 #include <CLI/CLI.hpp>
 
+#include <charconv>
+#include <cstdint>
+
 #include <string>
 #include <utility>
 #include <vector>
@@ -72,6 +75,21 @@ inline void refuse_signed_unsigned(CLI::App& app) {
           },
           "UINT"));
   for (auto* sub : app.get_subcommands({})) refuse_signed_unsigned(*sub);
+}
+
+/// `--shard I/N` (simulate, evaluate): 0 <= I < N < 2^32. from_chars, not sscanf("%u"): it refuses
+/// signs, blanks and values beyond 32 bits, where %u wrapped 4294967297 to 1 and accepted "-1".
+inline std::pair<std::uint32_t, std::uint32_t> parse_shard_option(const std::string& s) {
+  std::uint32_t i = 0, n = 0;
+  const char* end = s.data() + s.size();
+  const auto a = std::from_chars(s.data(), end, i);
+  const bool ok = a.ec == std::errc() && a.ptr != s.data() && a.ptr < end && *a.ptr == '/' && [&] {
+    const auto b = std::from_chars(a.ptr + 1, end, n);
+    return b.ec == std::errc() && b.ptr == end && b.ptr != a.ptr + 1;
+  }();
+  if (!ok || n < 1 || i >= n)
+    throw InputError("--shard: '" + s + "' is not I/N with 0 <= I < N < 2^32 (0-based, for example 0/4)");
+  return {i, n};
 }
 
 /// --jobs of the simulating tools: 0 (all cores) to 4096 threads.

@@ -19,5 +19,6 @@ void add_train_command(CLI::App& app);     // cmd_train.cpp
 void add_verify_command(CLI::App& app);    // cmd_verify.cpp
 void add_faces_command(CLI::App& app);     // cmd_faces.cpp
 void add_map_command(CLI::App& app);       // cmd_map.cpp
+void add_report_command(CLI::App& app);    // cmd_report.cpp
 
 }  // namespace trussseg::cli

@@ -43,7 +43,7 @@ struct TrainRequest {
   learn::TrainSettings opt;
 };
 
-inline constexpr int kLearnPluginVersion = 9;
+inline constexpr int kLearnPluginVersion = 10;
 
 /// What the plugin's entry point returns. Both functions throw InputError on bad input.
 struct LearnPlugin {
