@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   add_verify_command(app);
   add_faces_command(app);
   add_map_command(app);
+  add_report_command(app);
 
   refuse_signed_unsigned(app);
 
