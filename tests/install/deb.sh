@@ -11,16 +11,18 @@ trap 'rm -rf "$dir"' EXIT
   { tail -20 "$dir/cpack.log"; exit 1; }
 deb=$(ls "$dir"/pkg/trussseg_*.deb)
 dpkg-deb -f "$deb" Package Version Depends | sed 's/^/  /'
-dpkg-deb -x "$deb" "$dir/root"
-t="$dir/root/usr/bin/trussseg"
+dpkg-deb -x "$deb" "$dir/unpacked"
+# The package installs under the prefix usr (CPACK_PACKAGING_INSTALL_PREFIX), relative to the root.
+prefix="$dir/unpacked/usr"
+t="$prefix/bin/trussseg"
 "$t" --help | grep -q segment
-test -f "$dir/root/usr/lib/cmake/trussseg/trussseg-config.cmake"
+test -f "$prefix/lib/cmake/trussseg/trussseg-config.cmake"
 "$t" simulate --scene ortho-test --count 1 --seed 52 --out "$dir/scans" --jobs 1 >/dev/null
 "$t" segment "$dir/scans/00000.pcd" -o "$dir/seg.pcd" >/dev/null
 "$build/trussseg" segment "$dir/scans/00000.pcd" -o "$dir/seg-build.pcd" >/dev/null
 cmp "$dir/seg.pcd" "$dir/seg-build.pcd"
 if [ -f "$build/libtrussseg_learn_plugin.so" ]; then
-  test -f "$dir/root/usr/bin/libtrussseg_learn_plugin.so"
+  test -f "$prefix/bin/libtrussseg_learn_plugin.so"
   env -u TRUSSSEG_LEARN_PLUGIN "$t" segment "$dir/scans/00000.pcd" -o "$dir/learned.pcd" --method learned \
     --model "$src/models/pointnet-vnc" --votes 1 >/dev/null
 fi
