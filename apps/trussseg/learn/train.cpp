@@ -131,9 +131,7 @@ void write_snapshot(const TrainRequest& a, const learn::TrainOptions& opt, const
   // run improves again describes the weights it holds.
   fs::create_directories(dir);
   write_weights(opt.model, fs::path(a.out) / "model.pt", dir / "model.pt", storage);
-  learn::TrainOptions scored = opt;
-  scored.init_weights.clear();
-  const learn::TrainSummary s = learn::summarize_unfinished(val, scored, a.out, dir / "model.pt");
+  const learn::TrainSummary s = learn::summarize_unfinished(val, opt, a.out, dir / "model.pt");
   nlohmann::json meta = describe_run(a, opt, normals, s, scans, {}, val, initialized_from, storage);
   meta["training"]["unfinished"] = {{"run", fs::path(a.out).lexically_normal().filename().string()},
                                     {"epochs_run", s.epochs.size()}};
