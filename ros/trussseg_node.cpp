@@ -14,6 +14,8 @@
 #include <ros/ros.h>
 
 #include <algorithm>
+#include <charconv>
+#include <sstream>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -29,6 +31,7 @@
 #include "trussseg/core/error.hpp"
 #include "trussseg/core/shortest_text.hpp"
 #include "trussseg/io/cloud_checks.hpp"
+#include "trussseg/io/sensor_metadata.hpp"
 #include "trussseg/method/make_segmenter.hpp"
 
 namespace {
@@ -42,6 +45,10 @@ Parameters (private namespace; ros/config/sample.yaml lists them with their defa
   ~mode       analytical mode, e.g. improved, hybrid      (default: the config's, else improved)
   ~config     analytical YAML config file                 (default none)
   ~no_return  auto | nan | zero: which points are no returns (default auto: NaN and the origin)
+  ~pixel_shift_by_row  a list of integers: the clouds are staggered Ouster scans with these row
+              shifts (metadata's pixel_shift_by_row, or a pattern: [12, 4, -4, -12]); each is
+              destaggered to segment and its decisions published in its own order (default none)
+  ~sensor_metadata  an Ouster metadata JSON to read ~pixel_shift_by_row from (default none)
   ~model      learned model directory                     (required with method learned)
   ~threshold  learned decision threshold: pr, roc or a value in [0, 1]   (default pr)
   ~device     learned inference device: cpu or cuda[:N]   (default cpu)
@@ -59,7 +66,7 @@ Topics published (private namespace):
 
 // Every private parameter the node reads; any other is a typo or a leftover, and is warned about.
 const char* const kParams[] = {"input", "method", "mode", "config", "no_return", "model", "threshold",
-                               "device", "precision", "points", "votes"};
+                               "device", "precision", "points", "votes", "pixel_shift_by_row", "sensor_metadata"};
 
 using Clock = std::chrono::steady_clock;
 
@@ -93,6 +100,33 @@ void read_param(const ros::NodeHandle& pnh, const std::string& name, int& value)
   if (v.getType() != XmlRpc::XmlRpcValue::TypeInt)
     throw trussseg::InputError("~" + name + ": must be an integer, got " + type_name(v));
   value = static_cast<int&>(v);
+}
+
+// A list parameter, or a string of one ("[6, 2, -2, -6]" or "6,2,-2,-6"): roscpp types a
+// command-line `_name:=[...]` as a string.
+void read_param(const ros::NodeHandle& pnh, const std::string& name, std::vector<int>& value) {
+  XmlRpc::XmlRpcValue v;
+  if (!pnh.getParam(name, v)) return;
+  const std::string refused = "~" + name + ": must be a list of integers, got ";
+  value.clear();
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeString) {
+    std::string text = static_cast<std::string&>(v);
+    for (char& c : text) c = (c == '[' || c == ']' || c == ',') ? ' ' : c;
+    std::istringstream in(text);
+    std::string item;
+    while (in >> item) {
+      int x = 0;
+      const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), x);
+      if (ec != std::errc() || end != item.data() + item.size()) throw trussseg::InputError(refused + "'" + item + "'");
+      value.push_back(x);
+    }
+    return;
+  }
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeArray) throw trussseg::InputError(refused + type_name(v));
+  for (int i = 0; i < v.size(); ++i) {
+    if (v[i].getType() != XmlRpc::XmlRpcValue::TypeInt) throw trussseg::InputError(refused + "an item that is " + type_name(v[i]));
+    value.push_back(static_cast<int&>(v[i]));
+  }
 }
 
 // A relative path that is not in the working directory (roslaunch runs nodes in ROS_HOME) but is
@@ -137,6 +171,13 @@ trussseg::method::MethodSpec read_method_spec(const ros::NodeHandle& pnh) {
   read_param(pnh, "points", s.learned.points);
   read_param(pnh, "votes", s.learned.votes);
   read_param(pnh, "precision", s.learned.precision);
+  read_param(pnh, "pixel_shift_by_row", s.pixel_shift_by_row);
+  std::string metadata;
+  read_param(pnh, "sensor_metadata", metadata);
+  if (!metadata.empty()) {
+    if (!s.pixel_shift_by_row.empty()) throw trussseg::InputError("~sensor_metadata: not with ~pixel_shift_by_row (one source of shifts)");
+    s.pixel_shift_by_row = trussseg::read_pixel_shift_by_row(in_package(metadata));
+  }
   s.analytical.config = in_package(s.analytical.config);
   s.learned.model_dir = in_package(s.learned.model_dir);
   try {
@@ -153,8 +194,8 @@ trussseg::method::MethodSpec read_method_spec(const ros::NodeHandle& pnh) {
 class SegmentationNode {
  public:
   SegmentationNode(ros::NodeHandle& nh, ros::NodeHandle& pnh, const std::string& input,
-                   trussseg::method::CloudSegmenter segmenter, bool with_range)
-      : segmenter_(std::move(segmenter)), with_range_(with_range) {
+                   trussseg::method::CloudSegmenter segmenter, bool with_range, std::vector<int> shifts)
+      : segmenter_(std::move(segmenter)), with_range_(with_range), shifts_(std::move(shifts)) {
     segmented_ = pnh.advertise<trussseg::ros_adapter::Cloud2>("segmented", 1);
     structure_ = pnh.advertise<trussseg::ros_adapter::Cloud2>("structure", 1);
     faces_ = pnh.advertise<trussseg::ros_adapter::MarkerArray>("faces", 1);
@@ -180,9 +221,7 @@ class SegmentationNode {
         segmented_.publish(trussseg::ros_adapter::with_pred(*msg, decision.pred, decision.score));
       if (structure_.getNumSubscribers() > 0)
         structure_.publish(trussseg::ros_adapter::select_points(*msg, decision.pred));
-      if (faces_.getNumSubscribers() > 0)
-        faces_.publish(trussseg::ros_adapter::face_markers(
-            trussseg::segment_faces(cloud.positions(), decision.pred, int(cloud.width), int(cloud.height)), msg->header));
+      if (faces_.getNumSubscribers() > 0) publish_faces(cloud, decision.pred, msg->header);
       ROS_DEBUG("trussseg_node: cloud seq %u (%u x %u): %.2f ms (read %.2f, segment %.2f, publish %.2f)",
                 msg->header.seq, msg->width, msg->height, ms_since(start),
                 std::chrono::duration<double, std::milli>(converted - start).count(), segment_ms,
@@ -196,8 +235,17 @@ class SegmentationNode {
     }
   }
 
+  void publish_faces(const trussseg::PointCloud& cloud, const std::vector<std::uint8_t>& pred,
+                     const trussseg::ros_adapter::Header& header) {
+    trussseg::FaceInstancesConfig config;
+    config.pixel_shift_by_row = shifts_;  // faces grow over grid neighbourhoods: destaggered ones
+    faces_.publish(trussseg::ros_adapter::face_markers(
+        trussseg::segment_faces(cloud.positions(), pred, int(cloud.width), int(cloud.height), config), header));
+  }
+
   trussseg::method::CloudSegmenter segmenter_;
   bool with_range_;  ///< read the range field too (~no_return zero)
+  std::vector<int> shifts_;  ///< ~pixel_shift_by_row (empty: destaggered clouds)
   ros::Publisher segmented_, structure_, faces_;
   ros::Subscriber input_;
 };
@@ -217,14 +265,17 @@ int main(int argc, char** argv) {
   trussseg::method::CloudSegmenter segmenter;
   std::string input = "/os1_cloud_node/points";
   bool with_range = false;
+  std::vector<int> shifts;
   try {
     read_param(pnh, "input", input);
     warn_unknown_params(pnh);
     const trussseg::method::MethodSpec spec = read_method_spec(pnh);
     with_range = spec.no_return == trussseg::NoReturn::Zero;
+    shifts = spec.pixel_shift_by_row;
     segmenter = trussseg::method::make_segmenter(spec, kParamNames);
-    ROS_INFO("trussseg_node: method %s, no returns %s", trussseg::method::method_variant(spec).c_str(),
-             trussseg::to_string(spec.no_return));
+    ROS_INFO("trussseg_node: method %s, no returns %s%s", trussseg::method::method_variant(spec).c_str(),
+             trussseg::to_string(spec.no_return),
+             shifts.empty() ? "" : (", destaggering with " + std::to_string(shifts.size()) + " row shifts").c_str());
   } catch (const trussseg::InputError& e) {
     ROS_FATAL("trussseg_node: %s", e.what());
     return 2;
@@ -232,7 +283,7 @@ int main(int argc, char** argv) {
     ROS_FATAL("trussseg_node: internal error: %s", e.what());
     return 1;
   }
-  SegmentationNode node(nh, pnh, input, std::move(segmenter), with_range);
+  SegmentationNode node(nh, pnh, input, std::move(segmenter), with_range, std::move(shifts));
   ros::spin();
   return 0;
 }

@@ -42,8 +42,9 @@ std::vector<std::uint8_t> structure_mask(const PointCloud& cloud, const std::str
 namespace {
 
 /// Adds face and bar to the cloud; returns (faces, bars).
-std::pair<std::size_t, std::size_t> add_instances(PointCloud& cloud, const std::vector<std::uint8_t>& mask) {
-  const FaceInstances inst = segment_faces(cloud.positions(), mask, int(cloud.width), int(cloud.height));
+std::pair<std::size_t, std::size_t> add_instances(PointCloud& cloud, const std::vector<std::uint8_t>& mask,
+                                                  const FaceInstancesConfig& config) {
+  const FaceInstances inst = segment_faces(cloud.positions(), mask, int(cloud.width), int(cloud.height), config);
   cloud.set_scalar({"face", ScalarKind::Int, 4, 1}, std::vector<float>(inst.face.begin(), inst.face.end()));
   cloud.set_scalar({"bar", ScalarKind::Int, 4, 1}, std::vector<float>(inst.bar.begin(), inst.bar.end()));
   return {inst.faces.size(), inst.bars.size()};
@@ -52,6 +53,8 @@ std::pair<std::size_t, std::size_t> add_instances(PointCloud& cloud, const std::
 void run(const FacesOptions& o) {
   std::error_code ec;
   const CloudSegmenter segment = make_segmenter(o.method);
+  FaceInstancesConfig config;
+  config.pixel_shift_by_row = pixel_shift_by_row(o.method);
   if (fs::is_directory(o.input, ec)) {
     if (o.outs.size() != 1) throw InputError("-o: a directory input takes one output directory");
     const fs::path out = o.outs[0];
@@ -63,7 +66,7 @@ void run(const FacesOptions& o) {
     for (const auto& file : files) {
       PointCloud cloud = read_pcd(file);
       require_valid_points(cloud, file.string());
-      faces += add_instances(cloud, structure_mask(cloud, o.mask_field, segment, file.string())).first;
+      faces += add_instances(cloud, structure_mask(cloud, o.mask_field, segment, file.string()), config).first;
       write_pcd(cloud, out / file.filename());
     }
     std::printf("faces: %zu clouds -> %s, %zu faces\n", files.size(), out.string().c_str(), faces);
@@ -73,7 +76,7 @@ void run(const FacesOptions& o) {
   route_outputs(o.outs, {{".pcd", &pcd}, {".png", &png}});
   PointCloud cloud = read_pcd(o.input);
   require_valid_points(cloud, o.input);
-  const auto [faces, bars] = add_instances(cloud, structure_mask(cloud, o.mask_field, segment, o.input));
+  const auto [faces, bars] = add_instances(cloud, structure_mask(cloud, o.mask_field, segment, o.input), config);
   if (!pcd.empty()) write_pcd(cloud, pcd);
   if (!png.empty()) {
     RenderOptions r;

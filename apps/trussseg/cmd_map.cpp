@@ -42,6 +42,8 @@ void run(const MapOptions& o) {
   if (o.limit && poses.size() > o.limit) poses.resize(o.limit);
   if (poses.empty()) throw InputError(poses_file.string() + ": no scans");
   const CloudSegmenter segment = make_segmenter(o.method);
+  FaceInstancesConfig config;
+  config.pixel_shift_by_row = pixel_shift_by_row(o.method);
   const auto start = std::chrono::steady_clock::now();
   FaceMap map;
   for (const auto& pose : poses) {
@@ -49,7 +51,7 @@ void run(const MapOptions& o) {
     const PointCloud cloud = read_pcd(file);
     require_valid_points(cloud, file.string());
     const auto mask = structure_mask(cloud, o.mask_field, segment, file.string());
-    const FaceInstances inst = segment_faces(cloud.positions(), mask, int(cloud.width), int(cloud.height));
+    const FaceInstances inst = segment_faces(cloud.positions(), mask, int(cloud.width), int(cloud.height), config);
     map.add_scan(inst.faces, pose.sensor_to_world);
   }
   write_face_map_json(map, json);

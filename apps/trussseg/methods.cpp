@@ -4,6 +4,7 @@
 #include <algorithm>
 
 #include "trussseg/core/error.hpp"
+#include "trussseg/io/sensor_metadata.hpp"
 
 namespace trussseg::cli {
 
@@ -18,6 +19,14 @@ void add_method_options(CLI::App& cmd, MethodOptions& o) {
                  "(auto's, and points whose range field is 0)")
       ->check(CLI::IsMember({"auto", "nan", "zero"}))
       ->capture_default_str();
+  CLI::Option* shifts = cmd.add_option("--pixel-shift-by-row", o.pixel_shift_by_row,
+                 "the clouds are staggered Ouster scans with these row shifts (the sensor metadata's "
+                 "pixel_shift_by_row, one per row or a repeated pattern, e.g. 12,4,-4,-12): each is destaggered "
+                 "to segment, its decisions written in its own order")
+                 ->delimiter(',');
+  cmd.add_option("--sensor-metadata", o.sensor_metadata,
+                 "the clouds are staggered Ouster scans: read --pixel-shift-by-row from this sensor metadata JSON")
+      ->excludes(shifts);
   cmd.add_option("--model", o.learned.model_dir, "learned model directory (see models/)");
   cmd.add_option("--threshold", o.learned.threshold, "learned decision threshold: pr, roc or a value in [0,1]; evaluate takes several, "
                  "comma-separated (pr,roc), scored from one inference pass")
@@ -45,8 +54,13 @@ method::MethodSpec method_spec(const MethodOptions& o) {
   }
   s.analytical.mode = o.mode;
   s.analytical.config = o.config;
+  s.pixel_shift_by_row = pixel_shift_by_row(o);
   s.learned = o.learned;
   return s;
+}
+
+std::vector<int> pixel_shift_by_row(const MethodOptions& o) {
+  return o.sensor_metadata.empty() ? o.pixel_shift_by_row : read_pixel_shift_by_row(o.sensor_metadata);
 }
 
 CloudSegmenter make_segmenter(const MethodOptions& o) { return method::make_segmenter(method_spec(o), kOptionNames); }

@@ -18,6 +18,8 @@ struct MethodOptions {
   std::string mode;                   ///< analytical mode (empty: the config's, else the default mode)
   std::string config;                 ///< analytical YAML config
   std::string no_return = "auto";     ///< auto | nan | zero (core/no_return.hpp)
+  std::vector<int> pixel_shift_by_row;  ///< a staggered Ouster scan's row shifts (core/stagger.hpp)
+  std::string sensor_metadata;        ///< an Ouster metadata JSON to read them from instead
   LearnedOptions learned;
 };
 
@@ -28,6 +30,8 @@ inline const method::FieldNames kOptionNames{"--", true};
 void add_method_options(CLI::App& cmd, MethodOptions& options);
 /// The options as the method library's spec (InputError naming the option).
 method::MethodSpec method_spec(const MethodOptions& options);
+/// The row shifts of staggered input: --pixel-shift-by-row, or --sensor-metadata's (empty: none).
+std::vector<int> pixel_shift_by_row(const MethodOptions& options);
 /// method::make_segmenter of the options: builds the segmenter once (loading configs/models);
 /// throws InputError naming the bad option. One threshold only: a list in --threshold is refused
 /// (evaluate_thresholds takes it apart first).

@@ -6,6 +6,7 @@
 
 #include "arrays.hpp"
 #include "bindings.hpp"
+#include "trussseg/core/stagger.hpp"
 #include "trussseg/seg/analytical.hpp"
 #include "trussseg/config/analytical_config_yaml.hpp"
 #include "trussseg/method/make_segmenter.hpp"
@@ -45,8 +46,9 @@ py::dict cluster_dict(const ClusterReport& c) {
 
 class PyAnalyticalSegmenter {
  public:
-  PyAnalyticalSegmenter(const std::optional<std::string>& mode, const py::object& config, const std::string& no_return)
-      : segmenter_(make_config(mode, config, no_return)) {}
+  PyAnalyticalSegmenter(const std::optional<std::string>& mode, const py::object& config, const std::string& no_return,
+                        std::vector<int> pixel_shift_by_row)
+      : segmenter_(make_config(mode, config, no_return)), shifts_(std::move(pixel_shift_by_row)) {}
 
   py::array_t<std::uint8_t> segment(const py::handle& points) {
     const PointsInput in = points_input(points, "points");
@@ -57,7 +59,7 @@ class PyAnalyticalSegmenter {
       // same segmenter) meanwhile; `in` holds a reference to the array it reads.
       py::gil_scoped_release release;
       const auto start = std::chrono::steady_clock::now();
-      r = segmenter_.segment(in.points, in.width, in.height);
+      r = shifts_.empty() ? segmenter_.segment(in.points, in.width, in.height) : destaggered_segment(in);
       call_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     }
     py::array_t<std::uint8_t> mask = to_numpy(std::move(r.pred), in.leading_shape);
@@ -101,7 +103,21 @@ class PyAnalyticalSegmenter {
     return py::array_t<T>(last_shape_, values.data());
   }
 
+  // A staggered scan segmented in destaggered order (core/stagger.hpp), its per-point results put
+  // back in the caller's.
+  AnalyticalResult destaggered_segment(const PointsInput& in) const {
+    const std::vector<std::size_t> order = destagger_order(std::uint32_t(in.width), std::uint32_t(in.height), shifts_);
+    std::vector<Eigen::Vector3f> points(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i) points[i] = in.points[order[i]];
+    AnalyticalResult r = segmenter_.segment(points, std::uint32_t(in.width), std::uint32_t(in.height));
+    r.pred = unpermuted(r.pred, order);
+    if (r.coarse_ground.size() == order.size()) r.coarse_ground = unpermuted(r.coarse_ground, order);
+    if (r.region.size() == order.size()) r.region = unpermuted(r.region, order);
+    return r;
+  }
+
   AnalyticalSegmenter segmenter_;
+  std::vector<int> shifts_;
   std::optional<AnalyticalResult> last_;
   double last_call_ms_ = 0;
   std::vector<py::ssize_t> last_shape_;
@@ -119,9 +135,14 @@ config: None, a YAML file path or a dict of keys as in configs/analytical/defaul
 mode, the mode's preset is the base and the config's keys override it (the CLI's --mode --config).
 no_return: which points are no returns (background): "auto" (NaN, and points at exactly the
 origin: the default), "nan" (NaN only) or "zero" (as auto for plain points; the CLI's --no-return).
+pixel_shift_by_row: for staggered Ouster scans (the driver's own column order), the sensor
+metadata's pixel_shift_by_row (one per row, or a pattern such as [12, 4, -4, -12]); each (H, W, 3)
+cloud is destaggered to segment and its results returned in its own order (the CLI's
+--pixel-shift-by-row). Default: the clouds are destaggered already.
 Raises ValueError naming the key for an unknown mode, key or a nonsense value.)doc")
-      .def(py::init<const std::optional<std::string>&, const py::object&, const std::string&>(),
-           py::arg("mode") = py::none(), py::arg("config") = py::none(), py::arg("no_return") = "auto")
+      .def(py::init<const std::optional<std::string>&, const py::object&, const std::string&, std::vector<int>>(),
+           py::arg("mode") = py::none(), py::arg("config") = py::none(), py::arg("no_return") = "auto",
+           py::arg("pixel_shift_by_row") = std::vector<int>{})
       .def("segment", &PyAnalyticalSegmenter::segment, py::arg("points"),
            R"doc(Segments one cloud: points is an (N, 3) or (H, W, 3) float32/float64 array (NaN = no return;
 (H, W, 3) with H > 1 is an organized scan and uses range-image neighbourhoods, as the CLI does for

@@ -2,6 +2,7 @@
 // same plugin the CLI loads, found next to this module's own file (the build copies it there, and pip
 // installs it with the module).
 #include <dlfcn.h>
+#include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
 #include <filesystem>
@@ -28,7 +29,7 @@ std::filesystem::path plugin_file() {
 class PyLearnedSegmenter {
  public:
   PyLearnedSegmenter(const std::filesystem::path& model_dir, const std::string& threshold, const std::string& device,
-                     int points, int votes, const std::string& no_return) {
+                     int points, int votes, const std::string& no_return, std::vector<int> pixel_shift_by_row) {
     method::MethodSpec spec;
     spec.method = method::Method::Learned;
     spec.learned.model_dir = model_dir.string();
@@ -37,6 +38,7 @@ class PyLearnedSegmenter {
     spec.learned.points = points;
     spec.learned.votes = votes;
     spec.no_return = parse_no_return(no_return);
+    spec.pixel_shift_by_row = std::move(pixel_shift_by_row);
     spec.plugin_file = plugin_file();
     if (points < 0) throw InputError("points: must be at least 0 (0 = the model's own)");
     py::gil_scoped_release release;  // loading libtorch and the weights takes a while
@@ -77,11 +79,12 @@ learned` (libtorch is loaded on first use only).
 
 threshold: "pr", "roc" (the model's chosen thresholds) or a number in [0, 1]; device: "cpu" or
 "cuda[:N]"; points: samples per scan (0 = the model's own); votes: passes averaged per scan (0 =
-the model's own); no_return: as for AnalyticalSegmenter. Raises ValueError for a bad model directory or option, or when this build has no
+the model's own); no_return, pixel_shift_by_row: as for AnalyticalSegmenter. Raises ValueError for a bad model directory or option, or when this build has no
 libtorch.)doc")
-      .def(py::init<const std::filesystem::path&, const std::string&, const std::string&, int, int, const std::string&>(),
+      .def(py::init<const std::filesystem::path&, const std::string&, const std::string&, int, int, const std::string&,
+                    std::vector<int>>(),
            py::arg("model_dir"), py::arg("threshold") = "pr", py::arg("device") = "cpu", py::arg("points") = 0,
-           py::arg("votes") = 0, py::arg("no_return") = "auto")
+           py::arg("votes") = 0, py::arg("no_return") = "auto", py::arg("pixel_shift_by_row") = std::vector<int>{})
       .def("segment", &PyLearnedSegmenter::segment, py::arg("points"),
            R"doc(Segments one cloud given as for AnalyticalSegmenter.segment; returns the uint8 mask of shape
 (N,) or (H, W). The scores are in last_score. The GIL is released while the model runs.)doc")

@@ -32,3 +32,10 @@ device: cpu
 precision: ""
 points: 0
 votes: 0
+
+# Staggered Ouster clouds (the driver publishing the sensor's own column order): the rows' column
+# shifts, the sensor metadata's pixel_shift_by_row (one per row, or a pattern repeated down the
+# rows, e.g. [12, 4, -4, -12]), or the metadata JSON to read them from. Each cloud is destaggered
+# to segment; ~segmented keeps the input's order. Empty: the clouds are destaggered already.
+pixel_shift_by_row: []
+sensor_metadata: ""

@@ -12,6 +12,8 @@
   <arg name="mode" default="" doc="analytical mode: improved, hybrid, ratio, ..."/>
   <arg name="config" default="" doc="analytical YAML config file"/>
   <arg name="no_return" default="" doc="auto, nan or zero: which points are no returns"/>
+  <arg name="pixel_shift_by_row" default="" doc="staggered Ouster clouds: the rows' column shifts as a YAML list, e.g. '[12, 4, -4, -12]'"/>
+  <arg name="sensor_metadata" default="" doc="staggered Ouster clouds: the sensor's metadata JSON (its pixel_shift_by_row)"/>
   <arg name="model" default="" doc="learned model directory"/>
   <arg name="threshold" default="" doc="learned decision threshold: pr, roc or a value in [0, 1]"/>
   <arg name="device" default="" doc="learned inference device: cpu or cuda[:N]"/>
@@ -28,6 +30,8 @@
     <param name="mode" value="$(arg mode)" if="$(eval arg('mode') != '')"/>
     <param name="config" value="$(arg config)" if="$(eval arg('config') != '')"/>
     <param name="no_return" value="$(arg no_return)" if="$(eval arg('no_return') != '')"/>
+    <rosparam param="pixel_shift_by_row" subst_value="true" if="$(eval arg('pixel_shift_by_row') != '')">$(arg pixel_shift_by_row)</rosparam>
+    <param name="sensor_metadata" value="$(arg sensor_metadata)" if="$(eval arg('sensor_metadata') != '')"/>
     <param name="model" value="$(arg model)" if="$(eval arg('model') != '')"/>
     <param name="threshold" type="str" value="$(arg threshold)" if="$(eval arg('threshold') != '')"/>
     <param name="device" value="$(arg device)" if="$(eval arg('device') != '')"/>

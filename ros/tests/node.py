@@ -97,6 +97,9 @@ with tempfile.TemporaryDirectory() as scratch:
                                               (["_points:=abc"], "~points: must be an integer, got a string"),
                                               (["_input:=5"], "~input: must be a string, got an integer"),
                                               (["_no_return:=maybe"], "~no_return: 'maybe' is not auto, nan or zero"),
+                                              (["_pixel_shift_by_row:=abc"],
+                                               "~pixel_shift_by_row: must be a list of integers, got 'abc'"),
+                                              ([f"_sensor_metadata:={scratch}/none.json"], "none.json: no such file"),
                                               (["_method:=nope"], "~method: 'nope' is not analytical or learned"),
                                               (["_points:=5"], "~points: only for ~method learned"),
                                               (["_threshold:=true"], "~threshold: must be a string or a number, got a boolean"),
@@ -113,7 +116,7 @@ with tempfile.TemporaryDirectory() as scratch:
                   f"node with {params}: exit 2 and one line naming it, got {out.returncode}: {lines}")
         # 5. configuration: --help, the sample config and the launch file name every parameter
         params = ["input", "method", "mode", "config", "no_return", "model", "threshold", "device", "precision", "points",
-                  "votes"]
+                  "votes", "pixel_shift_by_row", "sensor_metadata"]
         out = subprocess.run([node_exe, "--help"], env=core.env, capture_output=True, text=True, timeout=30)
         check(out.returncode == 0 and all(f"~{p}" in out.stdout for p in params), f"--help lists every parameter: {out}")
         import xml.etree.ElementTree as ET  # noqa: E402
@@ -288,6 +291,37 @@ with tempfile.TemporaryDirectory() as scratch:
             check(not any(m.header.stamp == bad.header.stamp for t in received for m in received[t]),
                   f"malformed ({reason}): nothing published for it")
         check(node.poll() is None, "the node still runs after the malformed clouds")
+
+        # 6. a staggered cloud (rows rolled by numpy alone) with ~pixel_shift_by_row: the destaggered
+        # scan's decisions, in the staggered cloud's order (analytical run only).
+        if method[1] == "analytical":
+            pattern = [6, 2, -2, -6]
+            def stagger(a):
+                return np.stack([np.roll(row, -pattern[u % 4], axis=0) for u, row in enumerate(a)])
+            stag_node = core.start([node_exe, "__name:=stag_node", "_input:=/stag/points",
+                                    "_pixel_shift_by_row:=[6, 2, -2, -6]"], "stag_node")
+            stag_got = []
+            stag_pub = rospy.Publisher("/stag/points", PointCloud2, queue_size=1)
+
+            def keep_stag(msg):
+                with cv:
+                    stag_got.append(msg)
+                    cv.notify_all()
+            stag_sub = rospy.Subscriber("/stag_node/segmented", PointCloud2, keep_stag, queue_size=1)
+            harness.wait_for(lambda: stag_pub.get_num_connections() >= 1 and stag_sub.get_num_connections() >= 1
+                             or stag_node.poll() is not None, 30, "the staggered node to connect")
+            check("destaggering with 4 row shifts" in core.log("stag_node"), f"the shifts logged: {core.log('stag_node')}")
+            stag_pub.publish(harness.make_cloud(stagger(scans[0]), f32, stamp=rospy.Time(next(stamp))))
+            with cv:
+                cv.wait_for(lambda: stag_got, timeout=20)
+            if stag_got:
+                pred = harness.cloud_array(stag_got[0])["pred"]
+                want = stagger(expected[0])
+                check(np.array_equal(pred.reshape(want.shape), want),
+                      f"staggered cloud: the destaggered scan's decisions ({int((pred.reshape(want.shape) != want).sum())} differ)")
+            else:
+                check(False, f"staggered cloud: no answer: {core.log('stag_node')}")
+            harness.Roscore._kill(stag_node)
         rospy.signal_shutdown("test done")
 
 harness.finish("node test")

@@ -5,6 +5,7 @@
 
 #include "trussseg/config/analytical_config_yaml.hpp"
 #include "trussseg/core/error.hpp"
+#include "trussseg/core/stagger.hpp"
 #include "trussseg/method/plugin_file.hpp"
 #include "trussseg/plugin/learn_plugin.hpp"
 #include "trussseg/seg/analytical.hpp"
@@ -13,7 +14,7 @@ namespace trussseg::method {
 namespace {
 
 const char* const kFields[] = {"method", "mode",      "config", "no_return", "model", "threshold",
-                               "device", "precision", "points", "votes"};
+                               "device", "precision", "points", "votes", "pixel_shift_by_row"};
 
 // The cloud's positions, its no returns set to NaN (its range field read under NoReturn::Zero);
 // `marked` counts the points the rule set.
@@ -79,6 +80,31 @@ AnalyticalConfig preset_or_config(const AnalyticalSpec& a, const FieldNames& nam
   }
 }
 
+// Each cloud destaggered before `inner` sees it, its decisions put back in the cloud's order.
+CloudSegmenter destaggering(CloudSegmenter inner, std::vector<int> shifts, FieldNames names) {
+  return [inner = std::move(inner), shifts = std::move(shifts), names = std::move(names)](const PointCloud& cloud) {
+    std::vector<std::size_t> order;
+    try {
+      order = destagger_order(cloud.width, cloud.height, shifts);
+    } catch (const InputError& e) {
+      throw InputError(spelled(e.what(), names));
+    }
+    CloudDecision d = inner(permuted(cloud, order));
+    d.pred = unpermuted(d.pred, order);
+    d.score = unpermuted(d.score, order);
+    for (auto& more : d.more_pred) more = unpermuted(more, order);
+    return d;
+  };
+}
+
+CloudSegmenter segmenter_of(const MethodSpec& s, const FieldNames& names) {
+  if (s.method == Method::Learned) return learned_segmenter(s, names);
+  if (!s.learned.model_dir.empty()) throw InputError(names("model") + ": only for " + names("method") + " learned");
+  if (s.learned.points != 0) throw InputError(names("points") + ": only for " + names("method") + " learned");
+  if (!s.learned.precision.empty()) throw InputError(names("precision") + ": only for " + names("method") + " learned");
+  return analytical_segmenter(analytical_config(s, names), s.no_return);
+}
+
 }  // namespace
 
 std::string spelled(const std::string& message, const FieldNames& names) {
@@ -101,11 +127,8 @@ AnalyticalConfig analytical_config(const MethodSpec& s, const FieldNames& names)
 CloudSegmenter make_segmenter(const MethodSpec& s, const FieldNames& names) {
   if (s.learned.threshold.find(',') != std::string::npos)
     throw InputError(names("threshold") + ": one threshold only (a comma-separated list is for evaluate)");
-  if (s.method == Method::Learned) return learned_segmenter(s, names);
-  if (!s.learned.model_dir.empty()) throw InputError(names("model") + ": only for " + names("method") + " learned");
-  if (s.learned.points != 0) throw InputError(names("points") + ": only for " + names("method") + " learned");
-  if (!s.learned.precision.empty()) throw InputError(names("precision") + ": only for " + names("method") + " learned");
-  return analytical_segmenter(analytical_config(s, names), s.no_return);
+  if (s.pixel_shift_by_row.empty()) return segmenter_of(s, names);
+  return destaggering(segmenter_of(s, names), s.pixel_shift_by_row, names);
 }
 
 }  // namespace trussseg::method

@@ -70,6 +70,10 @@ struct FaceInstancesConfig {
   /// 10-scan validation map of box bars still come out Curved (small ones, mostly edges).
   float curved_normal_deg = 25.0f;
   BarGroupingConfig bars;
+  /// Organized input in a staggered Ouster order (core/stagger.hpp): its rows' column shifts. The
+  /// faces are found on the destaggered grid, the per-point ids returned in the input's order.
+  /// Empty: the input is destaggered.
+  std::vector<int> pixel_shift_by_row;
 };
 
 struct FaceInstances {

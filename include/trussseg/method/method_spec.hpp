@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "trussseg/core/no_return.hpp"
 #include "trussseg/plugin/learned_method.hpp"
@@ -31,6 +32,10 @@ struct MethodSpec {
   AnalyticalSpec analytical;       ///< Method::Analytical only
   plugin::LearnedOptions learned;  ///< Method::Learned only (model_dir, threshold, device, precision, points, votes)
   NoReturn no_return = NoReturn::Auto;  ///< which points are no returns, for either method
+  /// An Ouster scan in the sensor's staggered column order: its metadata's `pixel_shift_by_row` (one
+  /// per row, or a pattern repeated; core/stagger.hpp). The segmenter destaggers each cloud and
+  /// returns the decisions in the cloud's own order. Empty: the cloud is destaggered already.
+  std::vector<int> pixel_shift_by_row;
   /// The learned-methods plugin to load; empty: $TRUSSSEG_LEARN_PLUGIN, else the one next to the
   /// executable (where the build puts it), else none (a build without libtorch).
   std::filesystem::path plugin_file;
