@@ -41,8 +41,8 @@ expect_ok map map "$dir/ortho" --mask-field label -o "$dir/map.json" -o "$dir/ma
 check map-json $py - "$dir/map.json" "$dir/map.ply" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1]))
-assert m["format"] == "trussseg-face-map" and m["scans"] == 3, m.get("format")
-faces = m["faces"]
+assert m["format"] == "trussseg-face-map" and m["version"] == 2 and m["scans"] == 3, m.get("format")
+faces = [dict(zip(m["columns"], row)) for row in m["faces"]]
 assert len(faces) > 20
 assert all(1 <= f["views"] <= 3 and f["width"] >= 0 and f["length"] > 0 for f in faces), faces
 assert any(f["views"] > 1 for f in faces), "some face seen in two scans is merged"

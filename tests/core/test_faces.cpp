@@ -232,12 +232,26 @@ TEST(FaceMap, JsonRoundTripAndBadFiles) {
   EXPECT_NEAR(back.faces[0].length, 2.0f, 1e-4f);
   EXPECT_EQ(back.faces[0].views, 1u);
   EXPECT_EQ(back.faces[0].bar, 0);
-  std::ofstream(dir / "bad.json") << "{\"format\": \"trussseg-face-map\", \"version\": 1, \"scans\": 1, \"faces\": [{}]}";
-  try {
-    read_face_map_json(dir / "bad.json");
-    FAIL();
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.json: "), std::string::npos) << e.what();
+  // Version 1 (an object per face) is still read.
+  std::ofstream(dir / "v1.json") << R"({"format": "trussseg-face-map", "version": 1, "scans": 4, "faces": [{"centre": [1, 2, 3],
+    "normal": [0, 0, 1], "axis": [1, 0, 0], "width": 0.1, "length": 2, "residual": 0.001, "views": 3, "points": 80,
+    "bar": 0, "shape": "curved"}]})";
+  const FaceMapFile v1 = read_face_map_json(dir / "v1.json");
+  ASSERT_EQ(v1.faces.size(), 1u);
+  EXPECT_EQ(v1.scans, 4u);
+  EXPECT_EQ(v1.faces[0].views, 3u);
+  EXPECT_EQ(v1.faces[0].shape, FaceShape::Curved);
+  EXPECT_EQ(v1.faces[0].centre, Eigen::Vector3f(1, 2, 3));
+  for (const char* bad : {R"({"format": "trussseg-face-map", "version": 1, "scans": 1, "faces": [{}]})",
+                          R"({"format": "trussseg-face-map", "version": 2, "scans": 1, "columns": ["cx"], "faces": []})",
+                          R"({"format": "trussseg-face-map", "version": 3, "scans": 1, "faces": []})"}) {
+    std::ofstream(dir / "bad.json") << bad;
+    try {
+      read_face_map_json(dir / "bad.json");
+      ADD_FAILURE() << bad;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("bad.json: "), std::string::npos) << e.what();
+    }
   }
   std::ofstream(dir / "text.json") << "not json";
   EXPECT_THROW(read_face_map_json(dir / "text.json"), InputError);
