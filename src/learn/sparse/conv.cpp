@@ -94,12 +94,24 @@ struct Plan {
   bool identity(int u) const { return u == map.identity_offset; }
 };
 
-/// The most pairs of any offset that is gathered (the identity offset is not): the size of the
-/// buffers one pass reuses for every offset.
-std::int64_t max_gathered_pairs(const KernelMap& map) {
+/// The rows a bf16 product of `pairs` gathered rows is computed for: rounded up to one of eight
+/// sizes per octave (at most 1/8 more rows). oneDNN makes its bf16 matmul primitive per shape, a JIT
+/// compile each, and every scan gives every kernel offset of every layer a new row count: without
+/// the rounding a training step spent more time making primitives than running them
+/// (docs/results/learned-runtime.md). The extra rows are zeros or earlier rows' values, never scattered.
+std::int64_t product_rows(std::int64_t pairs, bool bf16) {
+  if (!bf16 || pairs <= 64) return bf16 ? 64 : pairs;
+  const int octave = 63 - __builtin_clzll(std::uint64_t(pairs));
+  const std::int64_t step = std::int64_t(1) << (octave - 3);
+  return (pairs + step - 1) / step * step;
+}
+
+/// The most rows a product of any gathered offset (the identity offset is not) takes: the size of
+/// the buffers one pass reuses for every offset.
+std::int64_t max_gathered_rows(const KernelMap& map, bool bf16) {
   std::int64_t m = 0;
   for (int u = 0; u < map.volume(); ++u)
-    if (u != map.identity_offset) m = std::max(m, map.pairs(u));
+    if (u != map.identity_offset && map.pairs(u) > 0) m = std::max(m, product_rows(map.pairs(u), bf16));
   return m;
 }
 
@@ -109,8 +121,9 @@ std::int64_t max_gathered_pairs(const KernelMap& map) {
 Tensor forward_pass(const Tensor& features, const Tensor& weight, const Plan& plan, bool bf16) {
   const Operands a(features, weight, bf16);
   Tensor out = torch::zeros({plan.rows_out(), weight.size(2)}, features.options());
-  const std::int64_t most = max_gathered_pairs(plan.map);
-  Tensor gathered = torch::empty({most, a.x.size(1)}, a.x.options()), product = torch::empty({most, a.w.size(2)}, a.x.options());
+  const std::int64_t most = max_gathered_rows(plan.map, bf16);
+  // Zeros at first: a rounded product's extra rows are then always finite.
+  Tensor gathered = torch::zeros({most, a.x.size(1)}, a.x.options()), product = torch::empty({most, a.w.size(2)}, a.x.options());
   for (int u = 0; u < plan.map.volume(); ++u) {
     if (plan.identity(u)) {
       if (bf16)
@@ -122,7 +135,8 @@ Tensor forward_pass(const Tensor& features, const Tensor& weight, const Plan& pl
     const std::int64_t p = plan.map.pairs(u);
     if (p == 0) continue;
     const OffsetRows r = plan.rows(u);
-    Tensor g = gathered.narrow(0, 0, p), prod = product.narrow(0, 0, p);
+    const std::int64_t rows = product_rows(p, bf16);
+    Tensor g = gathered.narrow(0, 0, rows), prod = product.narrow(0, 0, rows);
     gather_rows(a.x, r.gather, g);
     at::mm_out(prod, g, a.w[u]);
     scatter_add_rows(out, r.scatter, prod);
@@ -163,9 +177,9 @@ class ConvFunction : public torch::autograd::Function<ConvFunction> {
     const bool want_x = ctx->needs_input_grad(0), want_w = ctx->needs_input_grad(1);
     if (want_x) gx = torch::zeros_like(x);
     if (want_w) gw = torch::zeros_like(w);
-    const std::int64_t most = max_gathered_pairs(map);
-    Tensor gathered_g = torch::empty({most, g.size(1)}, g.options()), gathered_x, product;
-    if (want_w) gathered_x = torch::empty({most, a.x.size(1)}, a.x.options());
+    const std::int64_t most = max_gathered_rows(map, bf16);
+    Tensor gathered_g = torch::zeros({most, g.size(1)}, g.options()), gathered_x, product;
+    if (want_w) gathered_x = torch::zeros({most, a.x.size(1)}, a.x.options());
     if (want_x) product = torch::empty({most, a.x.size(1)}, a.x.options());
     // gw[u] = x_u^T g_u: in bf16 the product comes back in bf16 and is widened into the fp32 gradient.
     auto weight_grad = [&](int u, const Tensor& xu, const Tensor& gu) {
@@ -189,15 +203,18 @@ class ConvFunction : public torch::autograd::Function<ConvFunction> {
       const std::int64_t p = map.pairs(u);
       if (p == 0) continue;
       const OffsetRows r = plan.rows(u);
-      Tensor gu = gathered_g.narrow(0, 0, p);
+      const std::int64_t rows = product_rows(p, bf16);
+      Tensor gu = gathered_g.narrow(0, 0, rows);
       gather_rows(g, r.scatter, gu);
+      // The weight gradient sums over the rows: the extra ones must add nothing.
+      if (rows > p) gu.narrow(0, p, rows - p).zero_();
       if (want_w) {
-        Tensor xu = gathered_x.narrow(0, 0, p);
+        Tensor xu = gathered_x.narrow(0, 0, rows);
         gather_rows(a.x, r.gather, xu);
         weight_grad(u, xu, gu);
       }
       if (want_x) {
-        Tensor prod = product.narrow(0, 0, p);
+        Tensor prod = product.narrow(0, 0, rows);
         at::mm_out(prod, gu, a.w[u].t());
         scatter_add_rows(gx, r.gather, prod);
       }
