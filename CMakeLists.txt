@@ -78,6 +78,10 @@ target_link_libraries(trussseg_all INTERFACE ${TRUSSSEG_ROOMS})
 foreach(room ${TRUSSSEG_ROOMS})
   target_compile_options(${room} PRIVATE -fno-math-errno -fno-trapping-math)
 endforeach()
+# AVX-512F has fused multiply-adds, which GCC would use for a * b + c in the core's AVX-512 clones
+# (src/seg/vector_clones.hpp), rounding differently from the baseline; the baseline ISA has none,
+# so for it the flag changes nothing.
+target_compile_options(trussseg_core PRIVATE -ffp-contract=off)
 
 # The core is the segmenter alone: no file formats, no parsers, no ray caster anywhere in what it
 # links (tests/core_alone also links a program against it alone and runs it).

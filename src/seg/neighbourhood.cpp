@@ -10,6 +10,7 @@
 #include <nanoflann.hpp>
 #include <unordered_map>
 
+#include "offset_distances.hpp"
 #include "trussseg/core/error.hpp"
 
 namespace trussseg {
@@ -236,36 +237,45 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
   const std::size_t ns = spiral.size();
   std::vector<std::ptrdiff_t> offs(ns);
   for (std::size_t s = 0; s < ns; ++s) offs[s] = spiral[s].padded;
-  // Distances are computed a block of columns at a time, one window offset after the other:
-  // for a fixed offset the block's neighbours are contiguous, so the loop vectorizes.
-  constexpr int kBlock = 64;
-  tbb::parallel_for(tbb::blocked_range<int>(0, height, 4), [&](const tbb::blocked_range<int>& rows) {
-    std::vector<float> block_d(ns * kBlock);
+  // Each window pair's distance once, for both of its points: a plane of distances per forward
+  // offset f (a later pixel: below, or right of, the centre), and a candidate -f of a centre q reads
+  // forward f's entry at its neighbour q - f (|a - b| and |b - a| are the same bits).
+  struct Source {
+    std::size_t plane;    // forward offset's plane
+    std::ptrdiff_t shift; // 0 forward; the candidate's (negative) offset backward
+  };
+  std::vector<std::ptrdiff_t> forward;
+  std::vector<Source> source(ns);
+  for (std::size_t s = 0; s < ns; ++s) {
+    const std::ptrdiff_t f = offs[s] > 0 ? offs[s] : -offs[s];  // |dc| <= w < pw / 2: the row's sign
+    const auto it = std::find(forward.begin(), forward.end(), f);
+    source[s] = {std::size_t(it - forward.begin()), offs[s] > 0 ? 0 : offs[s]};
+    if (it == forward.end()) forward.push_back(f);
+  }
+  // A chunk of rows computes its planes over its padded rows and the w above (its centres'
+  // backward candidates), all columns: a few rows twice, against every distance twice.
+  tbb::parallel_for(tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rows) {
+    const std::size_t base = std::size_t(rows.begin()) * pw;  // padded row r0 + w - w
+    const std::size_t len = std::size_t(rows.end() - rows.begin() + w) * pw;
+    // Not zeroed: every entry that is read is written first.
+    const auto plane_buffer = std::make_unique_for_overwrite<float[]>(forward.size() * len);
+    float* planes = plane_buffer.get();
+    for (std::size_t f = 0; f < forward.size(); ++f)
+      detail::offset_distances(xs.data() + base, ys.data() + base, zs.data() + base, forward[f],
+                               std::min(len, xs.size() - base - std::size_t(forward[f])), planes + f * len);
     // (distance bits, spiral rank) of each kept point, in slots 1 .. k - 1. Slots k .. kUnrolled - 1
     // stay 0, below every kept key, so for k <= kUnrolled the scan for the worst runs a fixed
     // trip count, which the compiler unrolls (the loop's own counting was half its instructions).
     constexpr int kUnrolled = 8;
     std::vector<std::uint64_t> key(std::size_t(std::max(k, kUnrolled)) + 1, 0);
+    std::vector<const float*> dist(ns);  // candidate s's distance for column c: dist[s][c]
     for (int r = rows.begin(); r < rows.end(); ++r) {
+      const std::size_t centre = std::size_t(r + w) * pw + w - base;
+      for (std::size_t s = 0; s < ns; ++s)
+        dist[s] = planes + source[s].plane * len + std::ptrdiff_t(centre) + source[s].shift;
       const float* X = xs.data() + std::size_t(r + w) * pw + w;
-      const float* Y = ys.data() + std::size_t(r + w) * pw + w;
-      const float* Z = zs.data() + std::size_t(r + w) * pw + w;
       const std::int32_t* I = ids.data() + std::size_t(r + w) * pw + w;
-      for (int c0 = 0; c0 < width; c0 += kBlock) {
-        const int nb = std::min(kBlock, width - c0);
-        // A block without a selected point has no list to fill: its distances are never read.
-        if (std::all_of(X + c0, X + c0 + nb, [](float x) { return std::isnan(x); })) continue;
-        for (std::size_t s = 0; s < ns; ++s) {
-          const float* Xo = X + offs[s] + c0;
-          const float* Yo = Y + offs[s] + c0;
-          const float* Zo = Z + offs[s] + c0;
-          float* D = block_d.data() + s * kBlock;
-          for (int b = 0; b < nb; ++b) {
-            const float dx = Xo[b] - X[c0 + b], dy = Yo[b] - Y[c0 + b], dz = Zo[b] - Z[c0 + b];
-            D[b] = dx * dx + dy * dy + dz * dz;
-          }
-        }
-      for (int c = c0; c < c0 + nb; ++c) {
+      for (int c = 0; c < width; ++c) {
         if (std::isnan(X[c])) continue;  // not selected
         // The k - 1 nearest window points within the radius (a NaN distance, no point there,
         // fails the test), ties in spiral order. The list is filled in spiral order, then a later
@@ -275,7 +285,6 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
         // distances is the latest in spiral order, as a stable sort would leave it. No sorting:
         // every user of the lists needs the set, not its order, and the insertion sort this
         // replaces was the hottest loop of the method.
-        const float* D = block_d.data() + (c - c0);
         const std::size_t i = std::size_t(r) * width + c;
         std::int32_t* idx = out.index.data() + i * std::size_t(k);
         idx[0] = std::int32_t(i);  // the point itself, always first
@@ -287,7 +296,7 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
         int n = 1;
         std::size_t s = 0;
         for (; s < ns && n < k; ++s) {
-          const float d = D[s * kBlock];
+          const float d = dist[s][c];
           if (!(d <= max_d2)) continue;
           key[std::size_t(n)] = key_of(d, s);
           idx[n++] = I[c + offs[s]];
@@ -313,7 +322,7 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
           };
           find_worst();
           for (; s < ns; ++s) {
-            const float d = D[s * kBlock];
+            const float d = dist[s][c];
             if (!(d < worst_d)) continue;
             key[std::size_t(worst)] = key_of(d, s);
             idx[worst] = I[c + offs[s]];
@@ -321,7 +330,6 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
           }
         }
         out.count[i] = std::uint16_t(n);
-      }
       }
     }
   });

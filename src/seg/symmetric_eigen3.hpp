@@ -13,6 +13,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 namespace trussseg::detail {
@@ -133,21 +134,12 @@ struct Eigen3Block {
   float l0[kSize], l1[kSize], l2[kSize];                                           ///< ascending
   float sx[kSize], sy[kSize], sz[kSize];                                           ///< of l0
   float gx[kSize], gy[kSize], gz[kSize];                                           ///< of l2 (if asked for)
-  bool ok[kSize];  ///< false: use symmetric_eigen3_double for that lane
+  std::int32_t ok[kSize];  ///< 0: use symmetric_eigen3_double for that lane (int, not bool: a lane of the floats' width)
 };
 
-/// symmetric_eigen3_fast on every lane of the block (the same arithmetic, so the same results).
-template <bool kWantLargest>
-inline void symmetric_eigen3_block(Eigen3Block& b) {
-  for (int i = 0; i < Eigen3Block::kSize; ++i)
-    b.ok[i] = symmetric_eigen3_lane<kWantLargest>(b.a00[i], b.a01[i], b.a02[i], b.a11[i], b.a12[i], b.a22[i], b.l0[i],
-                                                  b.l1[i], b.l2[i], b.sx[i], b.sy[i], b.sz[i], b.gx[i], b.gy[i], b.gz[i]);
-}
-
-inline void symmetric_eigen3_block(Eigen3Block& b, bool want_largest) {
-  if (want_largest) symmetric_eigen3_block<true>(b);
-  else symmetric_eigen3_block<false>(b);
-}
+/// symmetric_eigen3_fast on every lane of the block (the same arithmetic, so the same results), in
+/// the widest vector lanes the processor has (symmetric_eigen3.cpp, vector_clones.hpp).
+void symmetric_eigen3_block(Eigen3Block& b, bool want_largest);
 
 /// The decomposition, by the fast path where it is well conditioned, else by Eigen in double.
 inline SymmetricEigen3 symmetric_eigen3(const Eigen::Matrix3f& a, bool want_largest) {

@@ -1,0 +1,22 @@
+#pragma once
+// Run-time choice of the vector width for the hot loops of the segmenter.
+//
+// The release build targets generic x86-64 (SSE2), so a loop the compiler vectorizes runs 4 float
+// lanes on every machine. A function marked TRUSSSEG_VECTOR_CLONES is compiled three times (for
+// AVX-512F, for AVX2 and for the baseline) through the compiler's target_clones attribute: an ELF
+// ifunc whose resolver asks cpuid once, when the program is loaded, and binds the widest clone the
+// processor runs. Nothing to configure: a build for any x86-64 machine takes the wide paths where
+// they exist. TRUSSSEG_VECTOR_CLONES is empty elsewhere (other architectures, non-ELF targets),
+// where the one baseline version remains.
+//
+// None of the three targets includes FMA, so no multiply and add are fused, and none allows
+// reassociation (no -ffast-math): every clone rounds each operation as the baseline does, and
+// the results are the same bits whichever clone runs (tests/core/test_vector_clones.cpp).
+#if defined(__x86_64__) && defined(__ELF__) && defined(__has_attribute)
+#if __has_attribute(target_clones)
+#define TRUSSSEG_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+#endif
+#ifndef TRUSSSEG_VECTOR_CLONES
+#define TRUSSSEG_VECTOR_CLONES
+#endif
