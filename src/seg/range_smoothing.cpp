@@ -6,8 +6,28 @@
 #include <string>
 
 #include "trussseg/core/error.hpp"
+#include "vector_clones.hpp"
 
 namespace trussseg {
+namespace {
+
+/// Adds to each pixel's sum the range pair of its offset `o` and -o where that pair continues a
+/// smooth surface through it, and 2 to its count, for one row. Column by column: contiguous loads
+/// and branch-free sums that the compiler vectorizes, in the widest lanes the processor has (the
+/// thresholds in locals and the sums in arrays of their own, so that no store can alias them).
+/// One offset a call: with the loop over offsets inside, GCC jams two offsets into one loop that
+/// it then does not vectorize.
+TRUSSSEG_VECTOR_CLONES void add_pair(const float* __restrict at, std::ptrdiff_t o, std::size_t cols, float tolerance,
+                                     float range_tolerance, float* __restrict sum, float* __restrict count) {
+  for (std::size_t col = 0; col < cols; ++col) {
+    const float r = at[col], pair = at[std::ptrdiff_t(col) + o] + at[std::ptrdiff_t(col) - o];
+    const bool ok = std::abs(pair - 2 * r) <= tolerance + range_tolerance * r;  // NaN fails
+    sum[col] += ok ? pair : 0.0f;
+    count[col] += ok ? 2.0f : 0.0f;
+  }
+}
+
+}  // namespace
 
 std::vector<Eigen::Vector3f> smooth_ranges(std::span<const Eigen::Vector3f> points, int width, int height,
                                            std::span<const std::uint8_t> excluded, const RangeSmoothingConfig& config,
@@ -41,27 +61,15 @@ std::vector<Eigen::Vector3f> smooth_ranges(std::span<const Eigen::Vector3f> poin
   for (int dr = 0; dr <= pad; ++dr)
     for (int dc = -pad; dc <= pad; ++dc)
       if (dr > 0 || dc > 0) offsets.push_back(std::ptrdiff_t(dr) * std::ptrdiff_t(pw) + dc);
-  // Column by column within a row, offset by offset: contiguous loads and branch-free sums that
-  // the compiler vectorizes (the thresholds in locals and the sums in arrays of their own, so that
-  // no store can alias them). The sums run in the same order as a pixel-by-pixel loop would.
-  const float tolerance = config.tolerance, range_tolerance = config.range_tolerance;
   const std::size_t cols = std::size_t(width);
   std::vector<float> sums(2 * cols);
-  float* __restrict sum = sums.data();
-  float* __restrict count = sums.data() + cols;
   for (int row = 0; row < height; row += row_step) {
-    const float* __restrict at = range.data() + std::size_t(row + pad) * pw + std::size_t(pad);
+    const float* at = range.data() + std::size_t(row + pad) * pw + std::size_t(pad);
+    float* sum = sums.data();
+    float* count = sums.data() + cols;
+    // The sums run in the same order as a pixel-by-pixel loop would.
     for (std::size_t col = 0; col < cols; ++col) sum[col] = at[col], count[col] = 1;
-    for (const std::ptrdiff_t o : offsets) {
-      const float* __restrict fwd = at + o;
-      const float* __restrict back = at - o;
-      for (std::size_t col = 0; col < cols; ++col) {
-        const float r = at[col], pair = fwd[col] + back[col];
-        const bool ok = std::abs(pair - 2 * r) <= tolerance + range_tolerance * r;  // NaN fails
-        sum[col] += ok ? pair : 0.0f;
-        count[col] += ok ? 2.0f : 0.0f;
-      }
-    }
+    for (const std::ptrdiff_t o : offsets) add_pair(at, o, cols, config.tolerance, config.range_tolerance, sum, count);
     for (std::size_t col = 0; col < cols; ++col) {
       const float r = at[col];
       if (!std::isfinite(r) || !(r > 0) || count[col] == 1) continue;
