@@ -82,6 +82,11 @@ endforeach()
 # (src/seg/vector_clones.hpp), rounding differently from the baseline; the baseline ISA has none,
 # so for it the flag changes nothing.
 target_compile_options(trussseg_core PRIVATE -ffp-contract=off)
+# GCC's unroll-and-jam fuses the candidates' loops over the lanes of the window kNN's selection
+# two by two into one loop that it then leaves scalar.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(src/seg/window_nearest.cpp PROPERTIES COMPILE_OPTIONS -fno-loop-unroll-and-jam)
+endif()
 
 # The core is the segmenter alone: no file formats, no parsers, no ray caster anywhere in what it
 # links (tests/core_alone also links a program against it alone and runs it).

@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -11,6 +12,7 @@
 #include <unordered_map>
 
 #include "offset_distances.hpp"
+#include "window_nearest.hpp"
 #include "trussseg/core/error.hpp"
 
 namespace trussseg {
@@ -61,6 +63,87 @@ Eigen::Vector2f pixel_pitch(const std::vector<float>& xs, const std::vector<floa
   }
   const float mean = 0.5f * (med[0] + med[1]);
   return {med[0] / mean, med[1] / mean};
+}
+
+/// One row of the window search: candidate s's squared distance for column c is dist[s][c]
+/// (NaN where there is no point), its cloud index ids[c + offs[s]].
+struct WindowRow {
+  const float* const* dist;
+  const float* xs;            // the centres' x (NaN: not selected)
+  const std::int32_t* ids;
+  const std::ptrdiff_t* offs;
+  std::size_t candidates;
+  int width;
+  std::size_t first;          // cloud index of column 0
+};
+
+/// Writes point i's list: itself, then the candidates of `keep` (bit s: candidate s) in spiral order.
+void write_list(const WindowRow& row, int c, std::uint64_t keep, NeighbourLists& out) {
+  const std::size_t i = row.first + std::size_t(c);
+  std::int32_t* idx = out.index.data() + i * std::size_t(out.k);
+  int n = 0;
+  idx[n++] = std::int32_t(i);  // the point itself, always first
+  for (; keep != 0; keep &= keep - 1) idx[n++] = row.ids[c + row.offs[std::countr_zero(keep)]];
+  out.count[i] = std::uint16_t(n);
+}
+
+/// Each selected pixel's k - 1 nearest candidates within the radius, ties to the earlier in
+/// spiral order, in spiral order: a group of pixels at a time in vector lanes
+/// (window_nearest.hpp), for at most 32 candidates.
+void nearest_of_row(const WindowRow& row, int k, float max_d2, NeighbourLists& out) {
+  constexpr int kL = detail::kNearestLanes;
+  std::uint32_t mask[kL];
+  float threshold[kL];
+  for (int c0 = 0; c0 < row.width; c0 += kL) {
+    detail::nearest_candidates(row.dist, std::size_t(c0), int(row.candidates), k - 1, max_d2, mask, threshold);
+    for (int l = 0; l < kL && c0 + l < row.width; ++l) {
+      const int c = c0 + l;
+      if (std::isnan(row.xs[c])) continue;  // not selected
+      std::uint32_t m = mask[l];
+      // More than k - 1 where several lie at the threshold: the latest of those go.
+      for (int s = 31; s >= 0 && std::popcount(m) > k - 1; --s)
+        if ((m >> s & 1) && row.dist[s][c] == threshold[l]) m &= ~(std::uint32_t(1) << s);
+      write_list(row, c, m, out);
+    }
+  }
+}
+
+/// nearest_of_row for any number of candidates and any k: the list is filled in spiral order,
+/// then a later candidate replaces the current worst one when it is strictly nearer (each kept
+/// point's key is (distance bits, spiral rank): non-negative floats order like their bit
+/// patterns, and among equal distances the latest is the worst, as a stable sort would leave
+/// it). Written in spiral order, as the vector version writes them.
+void nearest_of_row_scalar(const WindowRow& row, int k, float max_d2, NeighbourLists& out) {
+  std::vector<std::uint64_t> key(static_cast<std::size_t>(k));
+  std::vector<std::uint32_t> rank(static_cast<std::size_t>(k));
+  auto key_of = [](float d, std::size_t s) { return std::uint64_t(std::bit_cast<std::uint32_t>(d)) << 32 | s; };
+  for (int c = 0; c < row.width; ++c) {
+    if (std::isnan(row.xs[c])) continue;  // not selected
+    int n = 1, worst = 1;
+    float worst_d = 0;
+    auto find_worst = [&] {
+      worst = int(std::max_element(key.begin() + 1, key.begin() + n) - key.begin());
+      worst_d = std::bit_cast<float>(std::uint32_t(key[std::size_t(worst)] >> 32));
+    };
+    for (std::size_t s = 0; s < row.candidates; ++s) {
+      const float d = row.dist[s][c];
+      if (n < k) {
+        if (!(d <= max_d2)) continue;  // NaN fails too
+        key[std::size_t(n++)] = key_of(d, s);
+        if (n == k) find_worst();
+      } else if (d < worst_d) {  // later in spiral order: nearer exactly when its distance is
+        key[std::size_t(worst)] = key_of(d, s);
+        find_worst();
+      }
+    }
+    for (int j = 1; j < n; ++j) rank[std::size_t(j)] = std::uint32_t(key[std::size_t(j)]);
+    std::sort(rank.begin() + 1, rank.begin() + n);
+    const std::size_t i = row.first + std::size_t(c);
+    std::int32_t* idx = out.index.data() + i * std::size_t(k);
+    idx[0] = std::int32_t(i);  // the point itself, always first
+    for (int j = 1; j < n; ++j) idx[j] = row.ids[c + row.offs[rank[std::size_t(j)]]];
+    out.count[i] = std::uint16_t(n);
+  }
 }
 
 }  // namespace
@@ -252,85 +335,32 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
     source[s] = {std::size_t(it - forward.begin()), offs[s] > 0 ? 0 : offs[s]};
     if (it == forward.end()) forward.push_back(f);
   }
+  const bool vector_select = ns <= std::size_t(detail::kNearestMaxCandidates) && k >= 2 && k - 1 <= detail::kNearestMaxKeep;
   // A chunk of rows computes its planes over its padded rows and the w above (its centres'
   // backward candidates), all columns: a few rows twice, against every distance twice.
   tbb::parallel_for(tbb::blocked_range<int>(0, height, 16), [&](const tbb::blocked_range<int>& rows) {
     const std::size_t base = std::size_t(rows.begin()) * pw;  // padded row r0 + w - w
     const std::size_t len = std::size_t(rows.end() - rows.begin() + w) * pw;
-    // Not zeroed: every entry that is read is written first.
-    const auto plane_buffer = std::make_unique_for_overwrite<float[]>(forward.size() * len);
+    // Not zeroed where written. The vector selection reads up to a group of lanes past a row's
+    // end (results unused): the last plane's tail and a group's slack are zeroed for it.
+    const std::size_t size = forward.size() * len + detail::kNearestLanes;
+    const auto plane_buffer = std::make_unique_for_overwrite<float[]>(size);
     float* planes = plane_buffer.get();
-    for (std::size_t f = 0; f < forward.size(); ++f)
-      detail::offset_distances(xs.data() + base, ys.data() + base, zs.data() + base, forward[f],
-                               std::min(len, xs.size() - base - std::size_t(forward[f])), planes + f * len);
-    // (distance bits, spiral rank) of each kept point, in slots 1 .. k - 1. Slots k .. kUnrolled - 1
-    // stay 0, below every kept key, so for k <= kUnrolled the scan for the worst runs a fixed
-    // trip count, which the compiler unrolls (the loop's own counting was half its instructions).
-    constexpr int kUnrolled = 8;
-    std::vector<std::uint64_t> key(std::size_t(std::max(k, kUnrolled)) + 1, 0);
+    for (std::size_t f = 0; f < forward.size(); ++f) {
+      const std::size_t n = std::min(len, xs.size() - base - std::size_t(forward[f]));
+      detail::offset_distances(xs.data() + base, ys.data() + base, zs.data() + base, forward[f], n, planes + f * len);
+      std::fill(planes + f * len + n, planes + (f + 1) * len, 0.0f);
+    }
+    std::fill(planes + forward.size() * len, planes + size, 0.0f);
     std::vector<const float*> dist(ns);  // candidate s's distance for column c: dist[s][c]
     for (int r = rows.begin(); r < rows.end(); ++r) {
       const std::size_t centre = std::size_t(r + w) * pw + w - base;
       for (std::size_t s = 0; s < ns; ++s)
         dist[s] = planes + source[s].plane * len + std::ptrdiff_t(centre) + source[s].shift;
-      const float* X = xs.data() + std::size_t(r + w) * pw + w;
-      const std::int32_t* I = ids.data() + std::size_t(r + w) * pw + w;
-      for (int c = 0; c < width; ++c) {
-        if (std::isnan(X[c])) continue;  // not selected
-        // The k - 1 nearest window points within the radius (a NaN distance, no point there,
-        // fails the test), ties in spiral order. The list is filled in spiral order, then a later
-        // candidate replaces the current worst one when it is strictly nearer. Each kept point
-        // has a key (distance bits, spiral rank): non-negative floats order like their bit
-        // patterns, so the worst is a branch-free integer maximum, and the worst among equal
-        // distances is the latest in spiral order, as a stable sort would leave it. No sorting:
-        // every user of the lists needs the set, not its order, and the insertion sort this
-        // replaces was the hottest loop of the method.
-        const std::size_t i = std::size_t(r) * width + c;
-        std::int32_t* idx = out.index.data() + i * std::size_t(k);
-        idx[0] = std::int32_t(i);  // the point itself, always first
-        auto key_of = [&](float d, std::size_t s) {
-          std::uint32_t bits;
-          std::memcpy(&bits, &d, sizeof bits);
-          return (std::uint64_t(bits) << 32) | std::uint64_t(s);
-        };
-        int n = 1;
-        std::size_t s = 0;
-        for (; s < ns && n < k; ++s) {
-          const float d = dist[s][c];
-          if (!(d <= max_d2)) continue;
-          key[std::size_t(n)] = key_of(d, s);
-          idx[n++] = I[c + offs[s]];
-        }
-        if (s < ns && k > 1) {  // k = 1 keeps the point alone: nothing to replace
-          // Every kept point comes earlier in spiral order than the candidates still to come, so a
-          // candidate's key is below the worst's exactly when its distance is: one float test,
-          // which also fails for NaN and for distances beyond the radius (the worst is within it).
-          int worst = 1;
-          float worst_d = 0;
-          auto find_worst = [&] {
-            worst = 1;
-            std::uint64_t wk = key[1];
-            auto visit = [&](int j) {
-              if (key[std::size_t(j)] > wk) wk = key[std::size_t(j)], worst = j;
-            };
-            if (k <= kUnrolled)
-              for (int j = 2; j < kUnrolled; ++j) visit(j);
-            else
-              for (int j = 2; j < k; ++j) visit(j);
-            const auto bits = std::uint32_t(wk >> 32);
-            std::memcpy(&worst_d, &bits, sizeof worst_d);
-          };
-          find_worst();
-          for (; s < ns; ++s) {
-            const float d = dist[s][c];
-            if (!(d < worst_d)) continue;
-            key[std::size_t(worst)] = key_of(d, s);
-            idx[worst] = I[c + offs[s]];
-            find_worst();
-          }
-        }
-        out.count[i] = std::uint16_t(n);
-      }
+      const WindowRow row{dist.data(), xs.data() + std::size_t(r + w) * pw + w, ids.data() + std::size_t(r + w) * pw + w,
+                          offs.data(), ns, width, std::size_t(r) * width};
+      if (vector_select) nearest_of_row(row, k, max_d2, out);
+      else nearest_of_row_scalar(row, k, max_d2, out);
     }
   });
   return out;

@@ -16,6 +16,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "vector_clones.hpp"
+
 namespace trussseg::detail {
 
 struct SymmetricEigen3 {
@@ -23,11 +25,6 @@ struct SymmetricEigen3 {
   Eigen::Vector3f smallest;   ///< unit eigenvector of values[0]
   Eigen::Vector3f largest;    ///< unit eigenvector of values[2] (only if asked for)
 };
-
-/// std::max / std::min by value: the standard ones return references, and selecting between
-/// addresses keeps GCC from vectorizing the loops below ("control flow in loop").
-inline float max_value(float a, float b) { return a < b ? b : a; }
-inline float min_value(float a, float b) { return b < a ? b : a; }
 
 /// cos(acos(r) / 3) for r in [-1, 1], the cosine the cubic's roots need, without acos and cos:
 /// with t = sqrt((1 + r) / 2), acos(r) = 2 acos(t), and cos(2/3 acos(t)) is smooth on [0, 1], so a

@@ -20,3 +20,12 @@
 #ifndef TRUSSSEG_VECTOR_CLONES
 #define TRUSSSEG_VECTOR_CLONES
 #endif
+
+namespace trussseg::detail {
+
+/// std::max / std::min by value: the standard ones return references, and selecting between
+/// addresses keeps GCC from vectorizing the loops that use them ("control flow in loop").
+inline float max_value(float a, float b) { return a < b ? b : a; }
+inline float min_value(float a, float b) { return b < a ? b : a; }
+
+}  // namespace trussseg::detail

@@ -45,8 +45,7 @@ TEST(VectorClones, EigenBlockIsTheScalarLaneBitForBit) {
       const float want[] = {one.values[0], one.values[1], one.values[2], one.smallest[0], one.smallest[1], one.smallest[2]};
       for (int v = 0; v < 6; ++v) EXPECT_EQ(bits(got[v]), bits(want[v])) << round << " " << i << " " << v;
       const float got_largest[] = {b.gx[i], b.gy[i], b.gz[i]};
-      if (largest)
-        for (int v = 0; v < 3; ++v) EXPECT_EQ(bits(got_largest[v]), bits(one.largest[v])) << round << " " << i;
+      for (int v = 0; largest && v < 3; ++v) EXPECT_EQ(bits(got_largest[v]), bits(one.largest[v])) << round << " " << i;
     }
   }
 }

@@ -1,0 +1,61 @@
+#include "window_nearest.hpp"
+
+#include <limits>
+#include <utility>
+
+#include "vector_clones.hpp"
+
+namespace trussseg::detail {
+namespace {
+
+constexpr int kL = kNearestLanes;
+
+// Min and max only, no index per slot: the K smallest distances of each lane kept sorted (an
+// insertion network; K a constant, so that it unrolls), then every candidate compared with the
+// largest of them. One loop over the lanes per candidate, with nothing else inside: the form
+// GCC vectorizes (one pixel a lane), in each clone for its own target. Compiled without GCC's
+// unroll-and-jam (CMakeLists.txt), which fuses two candidates' loops into one it leaves scalar.
+template <int K>
+TRUSSSEG_VECTOR_CLONES void nearest(const float* const* dist, std::size_t c, int candidates, float max_d2,
+                                    std::uint32_t* mask, float* threshold) {
+  const float inf = std::numeric_limits<float>::infinity();
+  float sorted[K][kL];
+  for (int j = 0; j < K; ++j)
+    for (int l = 0; l < kL; ++l) sorted[j][l] = inf;
+  for (int s = 0; s < candidates; ++s) {
+    const float* __restrict d = dist[s] + c;
+    for (int l = 0; l < kL; ++l) {
+      float v = d[l] <= max_d2 ? d[l] : inf;  // NaN and too far: infinity
+      for (int j = 0; j < K; ++j) {
+        const float lo = min_value(sorted[j][l], v);
+        v = max_value(sorted[j][l], v);
+        sorted[j][l] = lo;
+      }
+    }
+  }
+  float t[kL];
+  std::uint32_t m[kL];
+  for (int l = 0; l < kL; ++l) t[l] = sorted[K - 1][l], m[l] = 0;
+  for (int s = 0; s < candidates; ++s) {
+    const float* __restrict d = dist[s] + c;
+    const std::uint32_t bit = std::uint32_t(1) << s;
+#pragma GCC unroll 1  // unrolled, the lanes were left to the outer loop, which does not vectorize
+    for (int l = 0; l < kL; ++l) m[l] |= (d[l] <= t[l]) & (d[l] <= max_d2) ? bit : 0u;  // & : no branch
+  }
+  for (int l = 0; l < kL; ++l) mask[l] = m[l], threshold[l] = t[l];
+}
+
+template <std::size_t... K>
+void nearest_of(std::index_sequence<K...>, const float* const* dist, std::size_t c, int candidates, int keep,
+                float max_d2, std::uint32_t* mask, float* threshold) {
+  ((keep == int(K) + 1 ? nearest<int(K) + 1>(dist, c, candidates, max_d2, mask, threshold) : void()), ...);
+}
+
+}  // namespace
+
+void nearest_candidates(const float* const* dist, std::size_t c, int candidates, int keep, float max_d2,
+                        std::uint32_t* mask, float* threshold) {
+  nearest_of(std::make_index_sequence<kNearestMaxKeep>{}, dist, c, candidates, keep, max_d2, mask, threshold);
+}
+
+}  // namespace trussseg::detail
