@@ -7,6 +7,7 @@
 #include <random>
 #include <vector>
 
+#include "plane_inliers.hpp"
 #include "trussseg/core/error.hpp"
 
 namespace trussseg {
@@ -82,10 +83,8 @@ PlaneFit fit_plane_ransac(std::span<const Eigen::Vector3f> points, const RansacP
     if (!(len > 1e-9f)) continue;  // collinear sample
     n /= len;
     const float d = -n.dot(pts[a]);
-    std::size_t score = 0;
-    const float nx = n.x(), ny = n.y(), nz = n.z();
-    for (std::size_t t = 0; t < sx.size(); ++t)
-      score += std::abs(nx * sx[t] + (ny * sy[t] + nz * sz[t]) + d) <= thr;  // Eigen's dot order: same sums
+    const std::size_t score =
+        detail::count_near_plane(sx.data(), sy.data(), sz.data(), sx.size(), n.x(), n.y(), n.z(), d, thr);
     if (!any || score > best_score) {
       best_score = score;
       best_plane = oriented(n, d);
