@@ -17,7 +17,7 @@ constexpr int kL = kNearestLanes;
 // unroll-and-jam (CMakeLists.txt), which fuses two candidates' loops into one it leaves scalar.
 template <int K>
 TRUSSSEG_VECTOR_CLONES void nearest(const float* const* dist, std::size_t c, int candidates, float max_d2,
-                                    std::uint32_t* mask, float* threshold) {
+                                    std::uint32_t* mask, std::uint32_t* marked, float* threshold) {
   const float inf = std::numeric_limits<float>::infinity();
   float sorted[K][kL];
   for (int j = 0; j < K; ++j)
@@ -34,28 +34,32 @@ TRUSSSEG_VECTOR_CLONES void nearest(const float* const* dist, std::size_t c, int
     }
   }
   float t[kL];
-  std::uint32_t m[kL];
-  for (int l = 0; l < kL; ++l) t[l] = sorted[K - 1][l], m[l] = 0;
+  std::uint32_t m[kL], n[kL];
+  for (int l = 0; l < kL; ++l) t[l] = sorted[K - 1][l], m[l] = 0, n[l] = 0;
   for (int s = 0; s < candidates; ++s) {
     const float* __restrict d = dist[s] + c;
     const std::uint32_t bit = std::uint32_t(1) << s;
 #pragma GCC unroll 1  // unrolled, the lanes were left to the outer loop, which does not vectorize
-    for (int l = 0; l < kL; ++l) m[l] |= (d[l] <= t[l]) & (d[l] <= max_d2) ? bit : 0u;  // & : no branch
+    for (int l = 0; l < kL; ++l) {
+      const bool in = (d[l] <= t[l]) & (d[l] <= max_d2);  // & : no branch
+      m[l] |= in ? bit : 0u;
+      n[l] += in;
+    }
   }
-  for (int l = 0; l < kL; ++l) mask[l] = m[l], threshold[l] = t[l];
+  for (int l = 0; l < kL; ++l) mask[l] = m[l], marked[l] = n[l], threshold[l] = t[l];
 }
 
 template <std::size_t... K>
 void nearest_of(std::index_sequence<K...>, const float* const* dist, std::size_t c, int candidates, int keep,
-                float max_d2, std::uint32_t* mask, float* threshold) {
-  ((keep == int(K) + 1 ? nearest<int(K) + 1>(dist, c, candidates, max_d2, mask, threshold) : void()), ...);
+                float max_d2, std::uint32_t* mask, std::uint32_t* marked, float* threshold) {
+  ((keep == int(K) + 1 ? nearest<int(K) + 1>(dist, c, candidates, max_d2, mask, marked, threshold) : void()), ...);
 }
 
 }  // namespace
 
 void nearest_candidates(const float* const* dist, std::size_t c, int candidates, int keep, float max_d2,
-                        std::uint32_t* mask, float* threshold) {
-  nearest_of(std::make_index_sequence<kNearestMaxKeep>{}, dist, c, candidates, keep, max_d2, mask, threshold);
+                        std::uint32_t* mask, std::uint32_t* marked, float* threshold) {
+  nearest_of(std::make_index_sequence<kNearestMaxKeep>{}, dist, c, candidates, keep, max_d2, mask, marked, threshold);
 }
 
 }  // namespace trussseg::detail

@@ -16,7 +16,8 @@ constexpr int kNearestMaxKeep = 16;
 /// within max_d2 (NaN fails), ties to the lower s, as a stable sort by distance would take them.
 /// threshold[l] is the keep-th smallest distance within max_d2 (infinity with fewer); where
 /// several candidates lie at it, mask[l] holds all of them, and the caller drops the highest s.
+/// marked[l] is the number of bits set in mask[l] (the baseline ISA has no popcount instruction).
 void nearest_candidates(const float* const* dist, std::size_t c, int candidates, int keep, float max_d2,
-                        std::uint32_t* mask, float* threshold);
+                        std::uint32_t* mask, std::uint32_t* marked, float* threshold);
 
 }  // namespace trussseg::detail

@@ -31,9 +31,9 @@ TEST(WindowNearest, KeepsTheNearestWithinTheRadiusTiesToTheEarlier) {
         }
       std::vector<const float*> dist;
       for (const auto& row : d) dist.push_back(row.data());
-      std::uint32_t mask[kL];
+      std::uint32_t mask[kL], marked[kL];
       float threshold[kL];
-      nearest_candidates(dist.data(), 0, candidates, keep, max_d2, mask, threshold);
+      nearest_candidates(dist.data(), 0, candidates, keep, max_d2, mask, marked, threshold);
       for (int l = 0; l < kL; ++l) {
         std::vector<int> order;
         for (int s = 0; s < candidates; ++s)
@@ -48,6 +48,7 @@ TEST(WindowNearest, KeepsTheNearestWithinTheRadiusTiesToTheEarlier) {
           if (d[std::size_t(s)][l] == t) at_threshold |= std::uint32_t(1) << s;
         // Every kept one is marked; the others marked lie at the threshold, after the kept ties.
         EXPECT_EQ(mask[l] & want, want) << candidates << " " << keep << " " << l;
+        EXPECT_EQ(int(marked[l]), std::popcount(mask[l]));
         const std::uint32_t extra = mask[l] & ~want;
         EXPECT_EQ(extra & ~at_threshold, 0u) << candidates << " " << keep << " " << l;
         const std::uint32_t kept_ties = want & at_threshold;
