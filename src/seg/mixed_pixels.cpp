@@ -2,9 +2,9 @@
 
 #include <cmath>
 #include <cstddef>
-#include <limits>
 #include <string>
 
+#include "padded_ranges.hpp"
 #include "trussseg/core/error.hpp"
 #include "vector_clones.hpp"
 
@@ -46,18 +46,12 @@ std::vector<std::uint8_t> find_mixed_pixels(std::span<const Eigen::Vector3f> poi
   if (width < 0 || height < 0 || std::size_t(width) * std::size_t(height) != points.size())
     throw InputError("mixed pixels: " + std::to_string(points.size()) + " points are not a " + std::to_string(width) +
                      " x " + std::to_string(height) + " range image");
-  const float nan = std::numeric_limits<float>::quiet_NaN();
   // Ranges in an image padded by two NaN pixels on every side (a pixel's test reaches two steps
   // out): a neighbour outside the image reads NaN, as a no-return one does, so the inner loop
   // needs no bounds test (those tests were most of this filter's instructions).
   constexpr int kPad = 2;
   const std::size_t pw = std::size_t(width) + 2 * kPad;
-  std::vector<float> range(pw * (std::size_t(height) + 2 * kPad), nan);
-  for (int row = 0; row < height; ++row)
-    for (int col = 0; col < width; ++col) {
-      const Eigen::Vector3f& p = points[std::size_t(row) * std::size_t(width) + std::size_t(col)];
-      range[std::size_t(row + kPad) * pw + std::size_t(col + kPad)] = p.allFinite() ? p.norm() : nan;
-    }
+  const std::vector<float> range = detail::padded_ranges(points, width, height, kPad, {});
   std::vector<std::uint8_t> mixed(points.size(), 0);
   for (int row = 0; row < height; ++row)
     mixed_in_row(range.data() + std::size_t(row + kPad) * pw + kPad, std::size_t(width), std::ptrdiff_t(pw), config,

@@ -2,9 +2,9 @@
 
 #include <cmath>
 #include <cstddef>
-#include <limits>
 #include <string>
 
+#include "padded_ranges.hpp"
 #include "trussseg/core/error.hpp"
 #include "vector_clones.hpp"
 
@@ -44,18 +44,10 @@ std::vector<Eigen::Vector3f> smooth_ranges(std::span<const Eigen::Vector3f> poin
   std::vector<Eigen::Vector3f> out(points.begin(), points.end());
   const int pad = config.window;
   if (pad == 0 || points.empty()) return out;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
   // Ranges in an image padded by `pad` NaN pixels on every side: a pair member outside the image
   // reads NaN, as a no-return or excluded one does, and NaN fails the pair test.
   const std::size_t pw = std::size_t(width) + 2 * std::size_t(pad);
-  std::vector<float> range(pw * (std::size_t(height) + 2 * std::size_t(pad)), nan);
-  for (int row = 0; row < height; ++row)
-    for (int col = 0; col < width; ++col) {
-      const std::size_t i = std::size_t(row) * std::size_t(width) + std::size_t(col);
-      const Eigen::Vector3f& p = points[i];
-      if (p.allFinite() && (excluded.empty() || !excluded[i]))
-        range[std::size_t(row + pad) * pw + std::size_t(col + pad)] = p.norm();
-    }
+  const std::vector<float> range = detail::padded_ranges(points, width, height, pad, excluded);
   // One offset of each symmetric pair: the half of the window after the centre in row-major order.
   std::vector<std::ptrdiff_t> offsets;
   for (int dr = 0; dr <= pad; ++dr)
