@@ -13,11 +13,12 @@ constexpr int kL = kNearestLanes;
 // Min and max only, no index per slot: the K smallest distances of each lane kept sorted (an
 // insertion network; K a constant, so that it unrolls), then every candidate compared with the
 // largest of them. One loop over the lanes per candidate, with nothing else inside: the form
-// GCC vectorizes (one pixel a lane), in each clone for its own target. Compiled without GCC's
+// GCC vectorizes (one pixel a lane), inlined into each clone of nearest_candidates and
+// vectorized there for its target (Clang does not clone templates). Compiled without GCC's
 // unroll-and-jam (CMakeLists.txt), which fuses two candidates' loops into one it leaves scalar.
 template <int K>
-TRUSSSEG_VECTOR_CLONES void nearest(const float* const* dist, std::size_t c, int candidates, float max_d2,
-                                    std::uint32_t* mask, std::uint32_t* marked, float* threshold) {
+[[gnu::always_inline]] inline void nearest(const float* const* dist, std::size_t c, int candidates, float max_d2,
+                                           std::uint32_t* mask, std::uint32_t* marked, float* threshold) {
   const float inf = std::numeric_limits<float>::infinity();
   float sorted[K][kL];
   for (int j = 0; j < K; ++j)
@@ -50,15 +51,16 @@ TRUSSSEG_VECTOR_CLONES void nearest(const float* const* dist, std::size_t c, int
 }
 
 template <std::size_t... K>
-void nearest_of(std::index_sequence<K...>, const float* const* dist, std::size_t c, int candidates, int keep,
+[[gnu::always_inline]] inline void nearest_of(std::index_sequence<K...>, const float* const* dist, std::size_t c, int candidates, int keep,
                 float max_d2, std::uint32_t* mask, std::uint32_t* marked, float* threshold) {
   ((keep == int(K) + 1 ? nearest<int(K) + 1>(dist, c, candidates, max_d2, mask, marked, threshold) : void()), ...);
 }
 
 }  // namespace
 
-void nearest_candidates(const float* const* dist, std::size_t c, int candidates, int keep, float max_d2,
-                        std::uint32_t* mask, std::uint32_t* marked, float* threshold) {
+TRUSSSEG_VECTOR_CLONES void nearest_candidates(const float* const* dist, std::size_t c, int candidates, int keep,
+                                               float max_d2, std::uint32_t* mask, std::uint32_t* marked,
+                                               float* threshold) {
   nearest_of(std::make_index_sequence<kNearestMaxKeep>{}, dist, c, candidates, keep, max_d2, mask, marked, threshold);
 }
 
