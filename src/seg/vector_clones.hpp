@@ -9,9 +9,10 @@
 // they exist. TRUSSSEG_VECTOR_CLONES is empty elsewhere (other architectures, non-ELF targets),
 // where the one baseline version remains.
 //
-// None of the three targets includes FMA, so no multiply and add are fused, and none allows
-// reassociation (no -ffast-math): every clone rounds each operation as the baseline does, and
-// the results are the same bits whichever clone runs (tests/core/test_vector_clones.cpp).
+// No multiply and add are fused: the avx2 target has no FMA, and for AVX-512F, which has, the
+// core is compiled with -ffp-contract=off (CMakeLists.txt). No clone reassociates (no
+// -ffast-math). So every clone rounds each operation as the baseline does, and the results are
+// the same bits whichever clone runs (tests/core/test_vector_clones.cpp).
 #if defined(__x86_64__) && defined(__ELF__) && defined(__has_attribute)
 #if __has_attribute(target_clones)
 #define TRUSSSEG_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
