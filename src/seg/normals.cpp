@@ -13,6 +13,9 @@
 namespace trussseg {
 namespace {
 
+// Four float lanes (GCC's and Clang's vector extension): SSE2 has them, so every build does.
+using Lanes4 = float __attribute__((vector_size(4 * sizeof(float))));
+
 void validate(const NormalsConfig& c) {
   if (c.k < 3 || c.k > 1024) throw InputError("normals: k must be in [3, 1024], got " + std::to_string(c.k));
   if (c.window < 1 || c.window > 64)
@@ -94,13 +97,19 @@ Normals normals_from_neighbourhoods(std::span<const Eigen::Vector3f> points, con
       // only where eigenvalues nearly coincide (see symmetric_eigen3.hpp).
       const Eigen::Vector3f origin = points[i];
       // The point's own entry adds exact zeros (p - p = +0) to sums that start at +0: skipped.
-      float sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
+      // The nine sums in three 4-lane vectors, (sx sy sz), (sxx sxy sxz), (syy syz szz): each lane
+      // adds the same products in the same order as nine scalar sums would.
+      const Lanes4 o = {origin.x(), origin.y(), origin.z(), 0.0f};
+      Lanes4 s = {}, xs = {}, yzs = {};
       for (std::int32_t j : lists.others(i)) {
-        const Eigen::Vector3f d = points[std::size_t(j)] - origin;
-        sx += d.x(), sy += d.y(), sz += d.z();
-        sxx += d.x() * d.x(), sxy += d.x() * d.y(), sxz += d.x() * d.z();
-        syy += d.y() * d.y(), syz += d.y() * d.z(), szz += d.z() * d.z();
+        const Eigen::Vector3f& p = points[std::size_t(j)];
+        const Lanes4 d = Lanes4{p.x(), p.y(), p.z(), 0.0f} - o;
+        s += d;
+        xs += __builtin_shufflevector(d, d, 0, 0, 0, 3) * d;
+        yzs += __builtin_shufflevector(d, d, 1, 1, 2, 3) * __builtin_shufflevector(d, d, 1, 2, 2, 3);
       }
+      const float sx = s[0], sy = s[1], sz = s[2], sxx = xs[0], sxy = xs[1], sxz = xs[2];
+      const float syy = yzs[0], syz = yzs[1], szz = yzs[2];
       const float inv = 1.0f / float(nb.size());
       const float mx = sx * inv, my = sy * inv, mz = sz * inv;
       block.a00[filled] = sxx * inv - mx * mx, block.a01[filled] = sxy * inv - mx * my;
