@@ -12,6 +12,7 @@
 #include <unordered_map>
 
 #include "offset_distances.hpp"
+#include "padded_ranges.hpp"
 #include "window_nearest.hpp"
 #include "trussseg/core/error.hpp"
 
@@ -283,14 +284,10 @@ NeighbourLists knn_range_image(std::span<const Eigen::Vector3f> points, std::spa
   // Each row's pixels once (the selection test per pixel, not per padded copy), then its wrapped
   // columns from the padded row itself.
   for (int r = 0; r < height; ++r) {
-    const std::size_t row = std::size_t(r + w) * pw;
-    for (int col = 0; col < width; ++col) {
-      const std::size_t j = std::size_t(r) * width + col;
-      if (!points[j].allFinite() || (!mask.empty() && mask[j] == 0)) continue;
-      const std::size_t q = row + std::size_t(col + w);
-      xs[q] = points[j].x(), ys[q] = points[j].y(), zs[q] = points[j].z();
-      ids[q] = std::int32_t(j);
-    }
+    const std::size_t row = std::size_t(r + w) * pw, first = std::size_t(r) * width;
+    detail::row_coordinates(points.data()->data() + 3 * first, std::size_t(width),
+                            mask.empty() ? nullptr : mask.data() + first, std::int32_t(first), xs.data() + row + w,
+                            ys.data() + row + w, zs.data() + row + w, ids.data() + row + w);
     for (int pc = 0; pc < pw; ++pc) {
       if (pc >= w && pc < w + width) continue;
       const int cc = colmap[std::size_t(pc)];

@@ -1,6 +1,7 @@
 #pragma once
-// The range image of an organized cloud, padded with NaN: what the mixed-pixel filter and the
-// range smoothing test their window pairs on, without bounds tests.
+// Padded images of an organized cloud, NaN where there is no point: the ranges that the
+// mixed-pixel filter and the range smoothing test their window pairs on, and the coordinates
+// that the window kNN measures its distances in, without bounds tests.
 #include <Eigen/Core>
 #include <cstdint>
 #include <span>
@@ -14,5 +15,11 @@ namespace trussseg::detail {
 /// processor has.
 std::vector<float> padded_ranges(std::span<const Eigen::Vector3f> points, int width, int height, int pad,
                                  std::span<const std::uint8_t> excluded);
+
+/// One image row of n points (xyz: x y z per column) as coordinate arrays x, y, z and cloud
+/// indices id (first + column), NaN and -1 where a point is not finite or mask[column] == 0
+/// (mask null: every point selected). In the widest vector lanes the processor has.
+void row_coordinates(const float* xyz, std::size_t n, const std::uint8_t* mask, std::int32_t first, float* x,
+                     float* y, float* z, std::int32_t* id);
 
 }  // namespace trussseg::detail
