@@ -2,12 +2,32 @@
 
 #include <cmath>
 #include <cstddef>
-#include <limits>
 #include <string>
 
+#include "padded_ranges.hpp"
 #include "trussseg/core/error.hpp"
+#include "vector_clones.hpp"
 
 namespace trussseg {
+namespace {
+
+/// Adds to each pixel's sum the range pair of its offset `o` and -o where that pair continues a
+/// smooth surface through it, and 2 to its count, for one row. Column by column: contiguous loads
+/// and branch-free sums that the compiler vectorizes, in the widest lanes the processor has (the
+/// thresholds in locals and the sums in arrays of their own, so that no store can alias them).
+/// One offset a call: with the loop over offsets inside, GCC jams two offsets into one loop that
+/// it then does not vectorize.
+TRUSSSEG_VECTOR_CLONES void add_pair(const float* __restrict at, std::ptrdiff_t o, std::size_t cols, float tolerance,
+                                     float range_tolerance, float* __restrict sum, float* __restrict count) {
+  for (std::size_t col = 0; col < cols; ++col) {
+    const float r = at[col], pair = at[std::ptrdiff_t(col) + o] + at[std::ptrdiff_t(col) - o];
+    const bool ok = std::abs(pair - 2 * r) <= tolerance + range_tolerance * r;  // NaN fails
+    sum[col] += ok ? pair : 0.0f;
+    count[col] += ok ? 2.0f : 0.0f;
+  }
+}
+
+}  // namespace
 
 std::vector<Eigen::Vector3f> smooth_ranges(std::span<const Eigen::Vector3f> points, int width, int height,
                                            std::span<const std::uint8_t> excluded, const RangeSmoothingConfig& config,
@@ -24,44 +44,24 @@ std::vector<Eigen::Vector3f> smooth_ranges(std::span<const Eigen::Vector3f> poin
   std::vector<Eigen::Vector3f> out(points.begin(), points.end());
   const int pad = config.window;
   if (pad == 0 || points.empty()) return out;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
   // Ranges in an image padded by `pad` NaN pixels on every side: a pair member outside the image
   // reads NaN, as a no-return or excluded one does, and NaN fails the pair test.
   const std::size_t pw = std::size_t(width) + 2 * std::size_t(pad);
-  std::vector<float> range(pw * (std::size_t(height) + 2 * std::size_t(pad)), nan);
-  for (int row = 0; row < height; ++row)
-    for (int col = 0; col < width; ++col) {
-      const std::size_t i = std::size_t(row) * std::size_t(width) + std::size_t(col);
-      const Eigen::Vector3f& p = points[i];
-      if (p.allFinite() && (excluded.empty() || !excluded[i]))
-        range[std::size_t(row + pad) * pw + std::size_t(col + pad)] = p.norm();
-    }
+  const std::vector<float> range = detail::padded_ranges(points, width, height, pad, excluded);
   // One offset of each symmetric pair: the half of the window after the centre in row-major order.
   std::vector<std::ptrdiff_t> offsets;
   for (int dr = 0; dr <= pad; ++dr)
     for (int dc = -pad; dc <= pad; ++dc)
       if (dr > 0 || dc > 0) offsets.push_back(std::ptrdiff_t(dr) * std::ptrdiff_t(pw) + dc);
-  // Column by column within a row, offset by offset: contiguous loads and branch-free sums that
-  // the compiler vectorizes (the thresholds in locals and the sums in arrays of their own, so that
-  // no store can alias them). The sums run in the same order as a pixel-by-pixel loop would.
-  const float tolerance = config.tolerance, range_tolerance = config.range_tolerance;
   const std::size_t cols = std::size_t(width);
   std::vector<float> sums(2 * cols);
-  float* __restrict sum = sums.data();
-  float* __restrict count = sums.data() + cols;
   for (int row = 0; row < height; row += row_step) {
-    const float* __restrict at = range.data() + std::size_t(row + pad) * pw + std::size_t(pad);
+    const float* at = range.data() + std::size_t(row + pad) * pw + std::size_t(pad);
+    float* sum = sums.data();
+    float* count = sums.data() + cols;
+    // The sums run in the same order as a pixel-by-pixel loop would.
     for (std::size_t col = 0; col < cols; ++col) sum[col] = at[col], count[col] = 1;
-    for (const std::ptrdiff_t o : offsets) {
-      const float* __restrict fwd = at + o;
-      const float* __restrict back = at - o;
-      for (std::size_t col = 0; col < cols; ++col) {
-        const float r = at[col], pair = fwd[col] + back[col];
-        const bool ok = std::abs(pair - 2 * r) <= tolerance + range_tolerance * r;  // NaN fails
-        sum[col] += ok ? pair : 0.0f;
-        count[col] += ok ? 2.0f : 0.0f;
-      }
-    }
+    for (const std::ptrdiff_t o : offsets) add_pair(at, o, cols, config.tolerance, config.range_tolerance, sum, count);
     for (std::size_t col = 0; col < cols; ++col) {
       const float r = at[col];
       if (!std::isfinite(r) || !(r > 0) || count[col] == 1) continue;
