@@ -12,8 +12,9 @@
 #   CONFIG=candidate.yaml bash scripts/regression.sh   # a candidate default: scored in improved's rows
 #
 # Samples: the analytical mode on all 10 worlds x SCANS (10) scans of every member (100 per member
-# and sensor); each model on scan 0 of the first LEARNED_WORLDS (5) worlds (5 scans per member and
-# sensor: the learned models are slow on one core). QUICK=1: the analytical mode only, the realistic
+# and sensor); each model on the first LEARNED_SCANS (2) scans of all 10 worlds (20 per member and
+# sensor: the learned models are slow on one core, and 5 scans, the former sample, let one world's
+# scan move a member by more than the tolerance). QUICK=1: the analytical mode only, the realistic
 # sensor only, the first 2 scans of every world (20 per member). A world's scan i is a function of
 # (seed, i) alone, so a smaller sample is the first scans of the same worlds, and the baseline holds
 # a row for each sample. Environment: TRUSSSEG (build/trussseg), DATA (data/regression: the worlds,
@@ -55,7 +56,7 @@ fi
 [ -x "$T" ] || { echo "regression: $T: no trussseg binary (build first, or set TRUSSSEG)" >&2; exit 2; }
 case "$TOLERANCE" in '' | *[!0-9.]*) echo "regression: TOLERANCE='$TOLERANCE' is not a number of points" >&2; exit 2 ;; esac
 
-SCANS=10 LEARNED_WORLDS=5 sensors="${SENSORS-os1-128 os1-128-ideal}"
+SCANS=10 LEARNED_SCANS=2 sensors="${SENSORS-os1-128 os1-128-ideal}"
 if [ -n "${MODELS+x}" ]; then models="$MODELS"; else
   models=""
   for m in "$root"/models/*/; do [ -f "$m/model.json" ] && models+="models/$(basename "$m") "; done
@@ -108,7 +109,7 @@ for sensor in $sensors; do
   score improved "$sensor" "$SCANS" 10 "${analytical[@]}"
   [ "$mode" != baseline ] || score improved "$sensor" 2 10 "${analytical[@]}"
   for model in $models; do
-    score "$model" "$sensor" 1 "$LEARNED_WORLDS" --method learned --model "$root/$model"
+    score "$model" "$sensor" "$LEARNED_SCANS" 10 --method learned --model "$root/$model"
   done
 done
 
