@@ -7,6 +7,8 @@
 #
 #   bash scripts/regression.sh                   # the gate: compare with the committed baseline
 #   bash scripts/regression.sh --write-baseline  # (a release) rewrite docs/results/regression-baseline.{csv,md}
+#   MODELS=models/NEW bash scripts/regression.sh --update-baseline   # (a model shipped or replaced)
+#                                                # its rows and improved's replace theirs in the baseline
 #   SPLIT=test bash scripts/regression.sh --table docs/results/family-test.md   # report only, no gate
 #   QUICK=1 bash scripts/regression.sh           # the CI version: analytical, os1-128, 2 scans a world
 #   CONFIG=candidate.yaml bash scripts/regression.sh   # a candidate default: scored in improved's rows
@@ -39,12 +41,13 @@ mode=gate table=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --write-baseline) mode=baseline ;;
+    --update-baseline) mode=update ;;
     --table)
       [ $# -ge 2 ] || { echo "regression: --table needs a file name" >&2; exit 2; }
       mode=table table="$2"
       shift
       ;;
-    *) echo "regression: unknown argument '$1' (--write-baseline, --table FILE)" >&2; exit 2 ;;
+    *) echo "regression: unknown argument '$1' (--write-baseline, --update-baseline, --table FILE)" >&2; exit 2 ;;
   esac
   shift
 done
@@ -62,10 +65,10 @@ if [ -n "${MODELS+x}" ]; then models="$MODELS"; else
   for m in "$root"/models/*/; do [ -f "$m/model.json" ] && models+="models/$(basename "$m") "; done
 fi
 if [ "$QUICK" = 1 ]; then SCANS=2 sensors=os1-128 models=""; fi
-[ "$mode" = baseline ] && [ "$QUICK" = 1 ] && { echo "regression: --write-baseline writes every sample; drop QUICK=1" >&2; exit 2; }
+[ "$mode" = baseline ] || [ "$mode" = update ] && [ "$QUICK" = 1 ] && { echo "regression: --write-baseline and --update-baseline write every sample; drop QUICK=1" >&2; exit 2; }
 analytical=(--method analytical --mode improved)
 if [ -n "${CONFIG:-}" ]; then
-  [ "$mode" != baseline ] || { echo "regression: CONFIG: the baseline is the default's; drop CONFIG" >&2; exit 2; }
+  [ "$mode" != baseline ] && [ "$mode" != update ] || { echo "regression: CONFIG: the baseline is the default's; drop CONFIG" >&2; exit 2; }
   [ -f "$CONFIG" ] || { echo "regression: CONFIG=$CONFIG: no such file" >&2; exit 2; }
   analytical=(--method analytical --config "$CONFIG")
 fi
@@ -107,7 +110,7 @@ echo "regression: $(split_describe "$SPLIT"), family members: $(echo $members)" 
 for sensor in $sensors; do
   for m in $members; do COUNT="$SCANS" SENSOR="$sensor" split_simulate "$T" "$DATA" "$SPLIT" "$m" || exit 2; done
   score improved "$sensor" "$SCANS" 10 "${analytical[@]}"
-  [ "$mode" != baseline ] || score improved "$sensor" 2 10 "${analytical[@]}"
+  [ "$mode" != baseline ] && [ "$mode" != update ] || score improved "$sensor" 2 10 "${analytical[@]}"
   for model in $models; do
     score "$model" "$sensor" "$LEARNED_SCANS" 10 --method learned --model "$root/$model"
   done
@@ -150,8 +153,18 @@ heading = (f"Mean IoU (%) per structure-family member, {split} split (worlds "
            + ("100-109" if split == "validation" else "1000-1009")
            + f"), commit {commit}. Analytical: `improved`, the default configuration; learned: each model's "
            "own defaults (threshold pr). Made by `bash scripts/regression.sh"
-           + (" --write-baseline" if mode == "baseline" else f" --table {table}" if mode == "table" else "") + "`.\n")
-if mode == "baseline":
+           + (" --write-baseline" if mode == "baseline" else " --write-baseline`; the rows of the models scored at this commit by `"
+              "MODELS=... bash scripts/regression.sh --update-baseline" if mode == "update"
+              else f" --table {table}" if mode == "table" else "") + "`.\n")
+if mode == "update":  # the rows scored now replace theirs in place; the others stay as the last release wrote them
+    fresh = {key(r): r for r in rows}
+    old = list(csv.DictReader(open(baseline_path)))
+    rows = [fresh.pop(key(r), r) for r in old] + list(fresh.values())
+    with open(rows_path, "w") as out:
+        w = csv.DictWriter(out, fieldnames=["method", "sensor", "member", "scans", "iou"], lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+if mode in ("baseline", "update"):
     import shutil
     shutil.copy(rows_path, baseline_path)
     open(baseline_path.replace(".csv", ".md"), "w").write("# Regression baseline: the structure family\n\n" + heading + "\n"
