@@ -43,7 +43,8 @@ PN VC                | --method learned --model models/pointnet-vc   | --model p
 PN VNC               | --method learned --model models/pointnet-vnc  | --model pointnet --features VNC --init models/pointnet-vnc  | 117 | 0.41 | 15  | 3.68
 PN++ VC              | --method learned --model models/pointnet2-vc  | --model pointnet2 --features VC --init models/pointnet2-vc  | 345 | 1.11 | 82  | 4.34
 PN++ VNC             | --method learned --model models/pointnet2-vnc | --model pointnet2 --features VNC --init models/pointnet2-vnc | 345 | 1.11 | 82  | 4.34
-MKN34C (untrained)   | --method learned --model untrained:minkunet34c:VNC | --model minkunet34c --features VNC                  | 260 | 0.36 | 41  | 1.56
+MKN34C C             | --method learned --model models/minkunet34c-c    | --model minkunet34c --features C --init models/minkunet34c-c | 260 | 0.36 | 41  | 1.56
+PTV3 small C         | --method learned --model models/ptv3-small-c     | --model ptv3 --features C --init models/ptv3-small-c  | 599 | 0.72 | 105 | 16.18
 PTV3 (untrained)     | --method learned --model untrained:ptv3:VNC       | --model ptv3 --features VNC                         | 599 | 0.72 | 105 | 16.18
 ROWS
 )"
