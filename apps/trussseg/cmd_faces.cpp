@@ -52,9 +52,11 @@ std::pair<std::size_t, std::size_t> add_instances(PointCloud& cloud, const std::
 
 void run(const FacesOptions& o) {
   std::error_code ec;
-  const CloudSegmenter segment = make_segmenter(o.method);
+  // One spec for the segmenter and the faces: the metadata file, if any, is read once.
+  const method::MethodSpec spec = method_spec(o.method);
+  const CloudSegmenter segment = method::make_segmenter(spec, kOptionNames);
   FaceInstancesConfig config;
-  config.pixel_shift_by_row = pixel_shift_by_row(o.method);
+  config.pixel_shift_by_row = spec.pixel_shift_by_row;
   if (fs::is_directory(o.input, ec)) {
     if (o.outs.size() != 1) throw InputError("-o: a directory input takes one output directory");
     const fs::path out = o.outs[0];

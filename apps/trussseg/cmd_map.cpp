@@ -41,9 +41,11 @@ void run(const MapOptions& o) {
   std::vector<ScanPose> poses = read_poses_csv(poses_file);
   if (o.limit && poses.size() > o.limit) poses.resize(o.limit);
   if (poses.empty()) throw InputError(poses_file.string() + ": no scans");
-  const CloudSegmenter segment = make_segmenter(o.method);
+  // One spec for the segmenter and the faces: the metadata file, if any, is read once.
+  const method::MethodSpec spec = method_spec(o.method);
+  const CloudSegmenter segment = method::make_segmenter(spec, kOptionNames);
   FaceInstancesConfig config;
-  config.pixel_shift_by_row = pixel_shift_by_row(o.method);
+  config.pixel_shift_by_row = spec.pixel_shift_by_row;
   const auto start = std::chrono::steady_clock::now();
   FaceMap map;
   for (const auto& pose : poses) {

@@ -54,13 +54,9 @@ method::MethodSpec method_spec(const MethodOptions& o) {
   }
   s.analytical.mode = o.mode;
   s.analytical.config = o.config;
-  s.pixel_shift_by_row = pixel_shift_by_row(o);
+  s.pixel_shift_by_row = o.sensor_metadata.empty() ? o.pixel_shift_by_row : read_pixel_shift_by_row(o.sensor_metadata);
   s.learned = o.learned;
   return s;
-}
-
-std::vector<int> pixel_shift_by_row(const MethodOptions& o) {
-  return o.sensor_metadata.empty() ? o.pixel_shift_by_row : read_pixel_shift_by_row(o.sensor_metadata);
 }
 
 CloudSegmenter make_segmenter(const MethodOptions& o) { return method::make_segmenter(method_spec(o), kOptionNames); }

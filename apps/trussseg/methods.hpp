@@ -30,8 +30,6 @@ inline const method::FieldNames kOptionNames{"--", true};
 void add_method_options(CLI::App& cmd, MethodOptions& options);
 /// The options as the method library's spec (InputError naming the option).
 method::MethodSpec method_spec(const MethodOptions& options);
-/// The row shifts of staggered input: --pixel-shift-by-row, or --sensor-metadata's (empty: none).
-std::vector<int> pixel_shift_by_row(const MethodOptions& options);
 /// method::make_segmenter of the options: builds the segmenter once (loading configs/models);
 /// throws InputError naming the bad option. One threshold only: a list in --threshold is refused
 /// (evaluate_thresholds takes it apart first).

@@ -107,9 +107,7 @@ class PyAnalyticalSegmenter {
   // back in the caller's.
   AnalyticalResult destaggered_segment(const PointsInput& in) const {
     const std::vector<std::size_t> order = destagger_order(std::uint32_t(in.width), std::uint32_t(in.height), shifts_);
-    std::vector<Eigen::Vector3f> points(order.size());
-    for (std::size_t i = 0; i < order.size(); ++i) points[i] = in.points[order[i]];
-    AnalyticalResult r = segmenter_.segment(points, std::uint32_t(in.width), std::uint32_t(in.height));
+    AnalyticalResult r = segmenter_.segment(permuted(in.points, order), std::uint32_t(in.width), std::uint32_t(in.height));
     r.pred = unpermuted(r.pred, order);
     if (r.coarse_ground.size() == order.size()) r.coarse_ground = unpermuted(r.coarse_ground, order);
     if (r.region.size() == order.size()) r.region = unpermuted(r.region, order);

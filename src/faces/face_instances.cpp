@@ -314,13 +314,10 @@ FaceInstances segment_faces(std::span<const Eigen::Vector3f> points, std::span<c
     if (width < 0 || height < 0 || std::size_t(width) * std::size_t(height) != points.size())
       throw InputError("pixel_shift_by_row: the cloud is not organized: only an organized scan has rows to destagger");
     const std::vector<std::size_t> order = destagger_order(std::uint32_t(width), std::uint32_t(height), config.pixel_shift_by_row);
-    std::vector<Eigen::Vector3f> p(order.size());
-    std::vector<std::uint8_t> m(mask.empty() ? 0 : order.size());
-    for (std::size_t i = 0; i < order.size(); ++i) p[i] = points[order[i]];
-    for (std::size_t i = 0; i < m.size(); ++i) m[i] = mask[order[i]];
     FaceInstancesConfig destaggered = config;
     destaggered.pixel_shift_by_row.clear();
-    FaceInstances r = segment_faces(p, m, width, height, destaggered);
+    FaceInstances r = segment_faces(permuted(points, order), mask.empty() ? std::vector<std::uint8_t>{} : permuted(mask, order),
+                                    width, height, destaggered);
     r.face = unpermuted(r.face, order);
     r.bar = unpermuted(r.bar, order);
     return r;

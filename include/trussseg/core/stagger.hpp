@@ -23,6 +23,14 @@ std::vector<std::size_t> destagger_order(std::uint32_t width, std::uint32_t heig
 /// The cloud with every field's points in destaggered order (`order` from destagger_order).
 PointCloud permuted(const PointCloud& cloud, std::span<const std::size_t> order);
 
+/// Per-point values in destaggered order: out[i] = values[order[i]] (positions, masks).
+template <typename T>
+std::vector<T> permuted(std::span<const T> values, std::span<const std::size_t> order) {
+  std::vector<T> out(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) out[i] = values[order[i]];
+  return out;
+}
+
 /// Per-point values of the destaggered cloud back in the staggered order: out[order[i]] = values[i].
 template <typename T>
 std::vector<T> unpermuted(const std::vector<T>& values, std::span<const std::size_t> order) {
