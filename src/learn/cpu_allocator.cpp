@@ -62,6 +62,11 @@ class CachingCpuAllocator final : public c10::Allocator {
     return stats_;
   }
 
+  void release() const {
+    std::lock_guard lock(mutex_);
+    flush();
+  }
+
   static CachingCpuAllocator* instance;
 
  private:
@@ -151,6 +156,10 @@ bool install_cpu_cache(const CpuCacheConfig& config) {
 
 CpuCacheStats cpu_cache_stats() {
   return CachingCpuAllocator::instance ? CachingCpuAllocator::instance->stats() : CpuCacheStats{};
+}
+
+void release_cpu_cache() {
+  if (CachingCpuAllocator::instance) CachingCpuAllocator::instance->release();
 }
 
 }  // namespace trussseg::learn

@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -49,12 +50,14 @@ plugin::CloudSegmenter make_learned_segmenter(const plugin::LearnedOptions& opti
     if (name != "pr" && name != "roc") number_threshold(name);
   if (options.threshold != "pr" && options.threshold != "roc") number_threshold(options.threshold);
   const torch::Device device = learn::parse_device(options.device);
-  auto model = std::make_shared<learn::LoadedModel>(learn::load_model_dir(options.model_dir, device, options.points));
+  std::optional<learn::Precision> asked;
+  if (!options.precision.empty()) asked = learn::parse_precision(options.precision);
+  auto model = std::make_shared<learn::LoadedModel>(learn::load_model_dir(options.model_dir, device, options.points, asked));
   const double threshold = resolve_threshold(options.threshold, *model);
   std::vector<double> more;
   for (const auto& name : options.more_thresholds) more.push_back(resolve_threshold(name, *model));
   const int votes = options.votes > 0 ? options.votes : model->votes;
-  const learn::Precision precision = options.precision.empty() ? model->precision : learn::parse_precision(options.precision);
+  const learn::Precision precision = model->precision;
   return [model, threshold, more, votes, precision](const PointCloud& cloud) {
     plugin::CloudDecision d;
     const learn::ScanData scan = learn::prepare_scan(cloud, model->normals, "", "cloud");

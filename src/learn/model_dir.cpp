@@ -10,6 +10,8 @@
 
 #include "trussseg/core/error.hpp"
 #include "trussseg/io/atomic_file.hpp"
+#include "trussseg/learn/cpu_allocator.hpp"
+#include "trussseg/learn/sparse/conv.hpp"
 
 namespace trussseg::learn {
 
@@ -311,7 +313,8 @@ ModelSpec resample_spec(const ModelSpec& spec, int trained_points, int points) {
   return out;
 }
 
-LoadedModel load_model_dir(const fs::path& dir, const torch::Device& device, int points) {
+LoadedModel load_model_dir(const fs::path& dir, const torch::Device& device, int points,
+                           std::optional<Precision> precision) {
   const fs::path json_path = dir / "model.json";
   if (!fs::is_directory(dir)) throw InputError("--model " + dir.string() + ": no such directory");
   if (!fs::is_regular_file(json_path)) throw InputError("--model " + dir.string() + ": no model.json");
@@ -347,9 +350,14 @@ LoadedModel load_model_dir(const fs::path& dir, const torch::Device& device, int
     m.spec = resample_spec(m.spec, m.points, points);
     m.points = points;
   }
+  if (precision) m.precision = *precision;
   m.device = device;
-  m.net = make_model_checked(m.spec, json_path.string());
+  {
+    const sparse::Bf16WeightsScope bf16_weights(m.precision == Precision::bf16 && device.is_cpu());
+    m.net = make_model_checked(m.spec, json_path.string());
+  }
   load_weights(*m.net, dir / "model.pt", device);
+  release_cpu_cache();
   m.net->eval();
   return m;
 }

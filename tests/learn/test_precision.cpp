@@ -175,3 +175,43 @@ TEST(Precision, Ptv3InBf16FollowsFp32) {
   for (const auto& p : net->parameters())
     if (p.grad().defined()) EXPECT_EQ(p.grad().scalar_type(), torch::kFloat32);
 }
+
+// Weights held in bf16 for inference (sparse::Bf16WeightsScope): the network decides exactly as
+// one holding the same values in fp32 and casting them for each product, in bf16 and in fp32
+// products; convolutions made after the scope closes hold fp32 again.
+TEST(Precision, Bf16HeldWeightsDecideAsCastFp32Weights) {
+  const ModelSpec spec = small_minkunet("VC");
+  const PointBatch batch = whole_scan(spec, two_bars(8));
+  torch::manual_seed(7);
+  auto fp32_net = make_model(spec);
+  std::shared_ptr<SegmentationNet> bf16_net;
+  {
+    const sparse::Bf16WeightsScope scope;
+    bf16_net = make_model(spec);
+  }
+  auto held = make_model(spec);  // after the scope: fp32 again
+  auto conv_weights = [](torch::nn::Module& net) {
+    std::vector<torch::Tensor> w;
+    for (const auto& m : net.modules())
+      if (auto* c = dynamic_cast<sparse::SparseConvImpl*>(m.get())) w.push_back(c->weight);
+    return w;
+  };
+  ASSERT_FALSE(conv_weights(*bf16_net).empty());
+  for (const auto& w : conv_weights(*bf16_net)) EXPECT_EQ(w.scalar_type(), torch::kBFloat16);
+  for (const auto& w : conv_weights(*held)) EXPECT_EQ(w.scalar_type(), torch::kFloat32);
+  {
+    torch::NoGradGuard no_grad;
+    for (auto& w : conv_weights(*fp32_net)) w.copy_(w.to(torch::kBFloat16));  // values bf16 can hold
+    const auto from = fp32_net->named_parameters(), from_buffers = fp32_net->named_buffers();
+    for (auto& p : bf16_net->named_parameters()) p.value().copy_(from[p.key()]);
+    for (auto& b : bf16_net->named_buffers()) b.value().copy_(from_buffers[b.key()]);
+  }
+  fp32_net->eval();
+  bf16_net->eval();
+  torch::NoGradGuard no_grad;
+  for (const Precision p : {Precision::bf16, Precision::fp32}) {
+    const PrecisionScope scope(p);
+    const torch::Tensor a = fp32_net->forward(batch).to(torch::kFloat32), b = bf16_net->forward(batch).to(torch::kFloat32);
+    EXPECT_TRUE(torch::equal(a, b)) << to_string(p) << ": largest difference " << (a - b).abs().max().item<double>();
+  }
+}

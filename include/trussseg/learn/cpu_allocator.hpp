@@ -45,4 +45,8 @@ bool install_cpu_cache(const CpuCacheConfig& config = {});
 /// Counters of the installed allocator (all zero when it is not installed).
 CpuCacheStats cpu_cache_stats();
 
+/// Returns the free blocks the installed allocator holds to the system (nothing when it is not
+/// installed): after loading a model, whose file's blocks are no size a scan asks for again.
+void release_cpu_cache();
+
 }  // namespace trussseg::learn

@@ -1,6 +1,7 @@
 #pragma once
 // A model directory: model.pt (weights), model.json (architecture, hyper-parameters, features,
 // thresholds, training data, epochs, validation metrics) and MODEL_CARD.md for people.
+#include <optional>
 #include <torch/types.h>
 
 #include <filesystem>
@@ -27,7 +28,7 @@ struct LoadedModel {
   NormalsConfig normals;
   double threshold_pr = 0.5, threshold_roc = 0.5;
   int votes = 1;  ///< inference.votes: passes predict_scan averages by default (thresholds were chosen so)
-  Precision precision = Precision::fp32;  ///< inference.precision: the products' default precision
+  Precision precision = Precision::fp32;  ///< the products' precision: inference.precision unless load_model_dir was given one
   nlohmann::json meta;  ///< the whole model.json
   std::shared_ptr<SegmentationNet> net;  ///< in eval mode, on `device`
   torch::Device device{torch::kCPU};
@@ -73,7 +74,10 @@ nlohmann::json describe_model(const ModelSpec& spec, const TrainOptions& options
 /// sample. The weights do not depend on either count. Denser samples resolve thin structure
 /// better at a cost in latency (docs/learning.md), but the stored thresholds were chosen at the
 /// trained count.
-LoadedModel load_model_dir(const std::filesystem::path& dir, const torch::Device& device, int points = 0);
+/// `precision` is the products' precision (default: the model's own, inference.precision); with
+/// bf16 on the CPU the sparse convolutions' weights are held in bf16 (sparse::Bf16WeightsScope).
+LoadedModel load_model_dir(const std::filesystem::path& dir, const torch::Device& device, int points = 0,
+                           std::optional<Precision> precision = std::nullopt);
 
 /// The same network encoding `points` samples per scan: the spec with PointNet++'s centroid counts
 /// scaled by points / trained_points (rounded, at least 1). PointNet specs are returned unchanged.

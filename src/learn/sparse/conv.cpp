@@ -67,12 +67,13 @@ void scatter_add_rows(Tensor& out, const Tensor& rows, const Tensor& values) {
   });
 }
 
-/// The precision the products of a pass run in: the features and weights as they are (fp32), or
-/// bf16 copies of both (precision.hpp); accumulations stay in the features' own type.
+/// The precision the products of a pass run in: the features and weights in the features' type
+/// (fp32), or bf16 copies of both (precision.hpp; a no-op for weights kept in bf16); accumulations
+/// stay in the features' own type.
 struct Operands {
   Tensor x, w;
   Operands(const Tensor& features, const Tensor& weight, bool bf16)
-      : x(bf16 ? features.to(at::kBFloat16) : features), w(bf16 ? weight.to(at::kBFloat16) : weight) {}
+      : x(bf16 ? features.to(at::kBFloat16) : features), w(weight.to(x.scalar_type())) {}
 };
 
 /// The rows of offset u on the gather side and the scatter side of a pass.
@@ -270,12 +271,22 @@ Tensor convolve(const Tensor& features, const Tensor& weight, const KernelMap& m
                              map.out_rows, transposed, bf16);
 }
 
+namespace {
+thread_local bool bf16_weights = false;  // a Bf16WeightsScope is open on this thread
+}  // namespace
+
+Bf16WeightsScope::Bf16WeightsScope(bool active) : was_active_(bf16_weights) { bf16_weights = active; }
+Bf16WeightsScope::~Bf16WeightsScope() { bf16_weights = was_active_; }
+
 SparseConvImpl::SparseConvImpl(const SparseConvOptions& o) : options_(o) {
   if (o.in_channels < 1 || o.out_channels < 1 || o.kernel_size < 1 || o.stride < 1 || o.dilation < 1)
     throw std::logic_error("sparse convolution: channels, kernel, stride and dilation must be >= 1");
   const std::int64_t volume = std::int64_t(o.kernel_size) * o.kernel_size * o.kernel_size;
   const double sigma = std::sqrt(2.0 / double(volume * o.out_channels));
-  weight = register_parameter("weight", torch::randn({volume, o.in_channels, o.out_channels}) * sigma);
+  if (bf16_weights)
+    weight = register_parameter("weight", torch::empty({volume, o.in_channels, o.out_channels}, at::kBFloat16), false);
+  else
+    weight = register_parameter("weight", torch::randn({volume, o.in_channels, o.out_channels}).mul_(sigma));
   if (o.bias) bias = register_parameter("bias", torch::zeros({o.out_channels}));
 }
 
@@ -286,7 +297,8 @@ SparseTensor SparseConvImpl::forward(const SparseTensor& x) {
   if (o.kernel_size == 1 && o.stride == 1) {
     // A linear layer: every site is its own only neighbour. Under bf16 autocast the product comes
     // back in bf16; the features stay in their own type between layers, as convolve returns them.
-    f = x.feats.mm(weight[0]).to(x.feats.scalar_type());
+    const Tensor w = bf16_products() ? weight[0] : weight[0].to(x.feats.scalar_type());
+    f = x.feats.mm(w).to(x.feats.scalar_type());
   } else if (!o.transposed) {
     stride = x.stride * o.stride;
     f = convolve(x.feats, weight, x.manager->kernel_map(x.stride, stride, o.kernel_size, o.dilation), false, o.backward);

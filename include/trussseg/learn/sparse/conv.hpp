@@ -52,6 +52,21 @@ class SparseConvImpl : public torch::nn::Module {
 };
 TORCH_MODULE(SparseConv);
 
+/// While one lives, convolutions constructed on this thread hold uninitialised bf16 weights: for a
+/// network whose weights are loaded next and whose products run in bf16 (inference). The products
+/// read them as they are, so the weights take half the memory, the fp32 ones are never made, and
+/// no scan pays for casting them. A network that trains keeps fp32 master weights.
+class Bf16WeightsScope {
+ public:
+  explicit Bf16WeightsScope(bool active = true);
+  ~Bf16WeightsScope();
+  Bf16WeightsScope(const Bf16WeightsScope&) = delete;
+  Bf16WeightsScope& operator=(const Bf16WeightsScope&) = delete;
+
+ private:
+  bool was_active_;
+};
+
 /// BatchNorm1d over the rows (active sites) of a sparse tensor: momentum 0.1, eps 1e-5.
 class SparseBatchNormImpl : public torch::nn::Module {
  public:
