@@ -119,10 +119,10 @@ struct DisjointSets {
 };
 
 /// Improved mode: connected groups of structure points (through the neighbour lists) in which
-/// regions that cannot be bar faces (planar but wider than a bar, or not planar) outnumber the bar
-/// faces are clutter, not structure. A tree is an octagonal trunk, whose faces look like bar faces,
+/// regions that cannot be bar faces (planar but wider than a bar, or not planar) cover more surface
+/// than the bar faces are clutter, not structure. A tree is an octagonal trunk, whose faces look like bar faces,
 /// under a canopy of broad facets or scattered returns; the lattice is bar faces nearly throughout.
-void reject_clutter_components(AnalyticalResult& res, const NeighbourLists& lists, const std::vector<RegionKind>& kinds) {
+void reject_clutter_components(AnalyticalResult& res, std::span<const Eigen::Vector3f> points, const NeighbourLists& lists, const std::vector<RegionKind>& kinds) {
   const std::size_t n = res.pred.size();
   DisjointSets sets(n);
   // A bar-face region is connected through the same neighbour lists and all its points are
@@ -159,13 +159,17 @@ void reject_clutter_components(AnalyticalResult& res, const NeighbourLists& list
   // path halving only shortcuts), so one pass in index order leaves each point pointing at its
   // root: its parent was flattened before it.
   for (std::size_t i = 0; i < n; ++i) sets.parent[i] = sets.parent[std::size_t(sets.parent[i])];
-  std::vector<std::int32_t> bar(n, 0), other(n, 0);
+  // Compared by area, not by points: a return stands for a patch of surface that grows with the
+  // squared range, and a lattice around the sensor shows its nearest nodes (balls, plates: not bar
+  // faces) in more returns than all its bars further out.
+  std::vector<float> bar(n, 0), other(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     if (!res.pred[i] || res.region[i] < 0) continue;
     const RegionKind k = kinds[std::size_t(res.region[i])];
     const auto root = std::size_t(sets.parent[i]);
-    if (k == RegionKind::BarFace) ++bar[root];
-    else if (k == RegionKind::Other) ++other[root];
+    const float area = points[i].squaredNorm();  // the sensor is the origin
+    if (k == RegionKind::BarFace) bar[root] += area;
+    else if (k == RegionKind::Other) other[root] += area;
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!res.pred[i]) continue;
@@ -394,7 +398,7 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
       propagate_votes(c, points, valid, fine, res, vote);
       for (std::size_t i = 0; i < n; ++i)
         if (valid[i] && vote[i] >= 0) res.pred[i] = std::uint8_t(vote[i]);
-      if (c.component_filter) reject_clutter_components(res, fine.lists, kinds);
+      if (c.component_filter) reject_clutter_components(res, points, fine.lists, kinds);
     }
     lists = std::move(fine.lists);
     res.timings.clusters_ms = ms_since(t);

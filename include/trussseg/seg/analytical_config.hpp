@@ -131,8 +131,9 @@ struct AnalyticalConfig {
   /// the ground into strips that are as narrow as bar faces. The lowest bar top faces lie a bar
   /// width (>= 0.08 m) above the ground, so 0.05 m keeps them.
   float coplanar_tolerance = 0.05f;
-  /// Drop connected groups of structure points dominated by regions that cannot be bar faces
-  /// (trees: trunk plus broad canopy facets). See analytical.cpp.
+  /// Drop connected groups of structure points whose regions that cannot be bar faces (trees:
+  /// trunk plus broad canopy facets) cover more surface (returns weighted by squared range) than
+  /// their bar faces. See analytical.cpp.
   bool component_filter = true;
   /// Points in no region lying within this distance (m) of the support plane are background
   /// before the neighbour vote (0 = off). Next to a bar's foot a ground point's neighbourhood
