@@ -91,7 +91,7 @@ CloudSegmenter destaggering(CloudSegmenter inner, std::vector<int> shifts, Field
     }
     CloudDecision d = inner(permuted(cloud, order));
     d.pred = unpermuted(d.pred, order);
-    d.score = unpermuted(d.score, order);
+    if (!d.score.empty()) d.score = unpermuted(d.score, order);  // the analytical methods give none
     for (auto& more : d.more_pred) more = unpermuted(more, order);
     return d;
   };

@@ -45,6 +45,10 @@ TEST(Stagger, APatternRepeatsDownTheRowsAndUnpermutedUndoesIt) {
   std::vector<int> destaggered(16);
   for (std::size_t i = 0; i < 16; ++i) destaggered[i] = values[order[i]];
   EXPECT_EQ(unpermuted(destaggered, order), values);
+  // Values that are not one per point are a caller's mistake, never an out-of-bounds write.
+  EXPECT_THROW(unpermuted(std::vector<int>(15), order), std::logic_error);
+  EXPECT_THROW(unpermuted(std::vector<int>(17), order), std::logic_error);
+  EXPECT_THROW(permuted(std::span<const int>(values.data(), 15), order), std::logic_error);
 }
 
 TEST(Stagger, RefusesWhatHasNoRowsToShift) {

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <stdexcept>
 #include <vector>
 
 #include "trussseg/core/point_cloud.hpp"
@@ -24,18 +25,22 @@ std::vector<std::size_t> destagger_order(std::uint32_t width, std::uint32_t heig
 PointCloud permuted(const PointCloud& cloud, std::span<const std::size_t> order);
 
 /// Per-point values in destaggered order: out[i] = values[order[i]] (positions, masks).
+/// std::logic_error when `values` is not one per point of `order`.
 template <typename T>
 std::vector<T> permuted(std::span<const T> values, std::span<const std::size_t> order) {
+  if (values.size() != order.size()) throw std::logic_error("permuted: values are not one per point of the order");
   std::vector<T> out(order.size());
   for (std::size_t i = 0; i < order.size(); ++i) out[i] = values[order[i]];
   return out;
 }
 
 /// Per-point values of the destaggered cloud back in the staggered order: out[order[i]] = values[i].
+/// std::logic_error when `values` is not one per point of `order`.
 template <typename T>
 std::vector<T> unpermuted(const std::vector<T>& values, std::span<const std::size_t> order) {
+  if (values.size() != order.size()) throw std::logic_error("unpermuted: values are not one per point of the order");
   std::vector<T> out(values.size());
-  for (std::size_t i = 0; i < values.size() && i < order.size(); ++i) out[order[i]] = values[i];
+  for (std::size_t i = 0; i < values.size(); ++i) out[order[i]] = values[i];
   return out;
 }
 
