@@ -90,20 +90,21 @@ void write_list(const WindowRow& row, int c, std::uint64_t keep, NeighbourLists&
 
 /// Each selected pixel's k - 1 nearest candidates within the radius, ties to the earlier in
 /// spiral order, in spiral order: a group of pixels at a time in vector lanes
-/// (window_nearest.hpp), for at most 32 candidates.
+/// (window_nearest.hpp), for at most 64 candidates.
 void nearest_of_row(const WindowRow& row, int k, float max_d2, NeighbourLists& out) {
   constexpr int kL = detail::kNearestLanes;
-  std::uint32_t mask[kL], marked[kL];
+  std::uint64_t mask[kL];
+  std::uint32_t marked[kL];
   float threshold[kL];
   for (int c0 = 0; c0 < row.width; c0 += kL) {
     detail::nearest_candidates(row.dist, std::size_t(c0), int(row.candidates), k - 1, max_d2, mask, marked, threshold);
     for (int l = 0; l < kL && c0 + l < row.width; ++l) {
       const int c = c0 + l;
       if (std::isnan(row.xs[c])) continue;  // not selected
-      std::uint32_t m = mask[l];
+      std::uint64_t m = mask[l];
       // More than k - 1 where several lie at the threshold: the latest of those go.
-      for (int s = 31, n = int(marked[l]); s >= 0 && n > k - 1; --s)
-        if ((m >> s & 1) && row.dist[s][c] == threshold[l]) m &= ~(std::uint32_t(1) << s), --n;
+      for (int s = int(row.candidates) - 1, n = int(marked[l]); s >= 0 && n > k - 1; --s)
+        if ((m >> s & 1) && row.dist[s][c] == threshold[l]) m &= ~(std::uint64_t(1) << s), --n;
       write_list(row, c, m, out);
     }
   }

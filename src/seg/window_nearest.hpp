@@ -8,7 +8,7 @@ namespace trussseg::detail {
 
 /// Pixels a call, candidates per pixel and nearest kept at the most.
 constexpr int kNearestLanes = 16;
-constexpr int kNearestMaxCandidates = 32;
+constexpr int kNearestMaxCandidates = 64;
 constexpr int kNearestMaxKeep = 16;
 
 /// For the pixels c + l, l < kNearestLanes, whose squared distance to candidate s is
@@ -18,6 +18,6 @@ constexpr int kNearestMaxKeep = 16;
 /// several candidates lie at it, mask[l] holds all of them, and the caller drops the highest s.
 /// marked[l] is the number of bits set in mask[l] (the baseline ISA has no popcount instruction).
 void nearest_candidates(const float* const* dist, std::size_t c, int candidates, int keep, float max_d2,
-                        std::uint32_t* mask, std::uint32_t* marked, float* threshold);
+                        std::uint64_t* mask, std::uint32_t* marked, float* threshold);
 
 }  // namespace trussseg::detail

@@ -35,9 +35,12 @@ std::pair<int, int> pixel_offset(std::size_t i, std::size_t j, int width) {
 
 }  // namespace
 
-TEST(RangeImageNeighbourhood, KeepsExactlyTheNearestWindowPointsWithinTheRadius) {
+// Half-windows 2 and 3: 24 and 48 candidates, both within the vector selection's 64.
+class RangeImageWindowSizes : public ::testing::TestWithParam<int> {};
+
+TEST_P(RangeImageWindowSizes, KeepsExactlyTheNearestWindowPointsWithinTheRadius) {
   const tt::Scan scan = ground_bars_sphere(512, 128, 45.0f);
-  const int k = 10, w = 2;
+  const int k = 10, w = GetParam();
   const RangeImageWindow window{w, 0.5f, true, 0};
   const NeighbourLists lists = knn_range_image(scan.points, {}, scan.width, scan.height, k, window);
   std::size_t checked = 0;
@@ -69,6 +72,8 @@ TEST(RangeImageNeighbourhood, KeepsExactlyTheNearestWindowPointsWithinTheRadius)
   }
   EXPECT_GT(checked, 20000u);
 }
+
+INSTANTIATE_TEST_SUITE_P(RangeImageNeighbourhood, RangeImageWindowSizes, ::testing::Values(2, 3));
 
 TEST(RangeImageNeighbourhood, CandidatesAreTheAngularlyNearestPixelsOnEitherAxis) {
   // 512 x 128 over 360 x 45 deg: rows are twice as close as columns. 1024 x 64 over 360 x 45 deg:
