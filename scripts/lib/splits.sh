@@ -25,6 +25,8 @@ SPLIT_FAMILY_VALIDATION="$(printf 'family-%s ' $(seq 5000 5008))"
 SPLIT_FAMILY_TEST="$(printf 'family-%s ' $(seq 6000 6008))"
 SPLIT_FAMILY_VALIDATION="${SPLIT_FAMILY_VALIDATION% }"
 SPLIT_FAMILY_TEST="${SPLIT_FAMILY_TEST% }"
+# Training members (scripts/train/pointnet2-family.sh): structure seeds 7000-7035 in world seed 9,
+# never a split.
 # Seeds looked at while choosing things before this protocol: development use only, never a split.
 SPLIT_RETIRED_SEEDS="7 77 123 2025"
 
