@@ -122,7 +122,8 @@ struct DisjointSets {
 /// regions that cannot be bar faces (planar but wider than a bar, or not planar) cover more surface
 /// than the bar faces are clutter, not structure. A tree is an octagonal trunk, whose faces look like bar faces,
 /// under a canopy of broad facets or scattered returns; the lattice is bar faces nearly throughout.
-void reject_clutter_components(AnalyticalResult& res, std::span<const Eigen::Vector3f> points, const NeighbourLists& lists, const std::vector<RegionKind>& kinds) {
+void reject_clutter_components(AnalyticalResult& res, std::span<const Eigen::Vector3f> points, const Eigen::Vector3f& sensor,
+                               const NeighbourLists& lists, const std::vector<RegionKind>& kinds) {
   const std::size_t n = res.pred.size();
   DisjointSets sets(n);
   // A bar-face region is connected through the same neighbour lists and all its points are
@@ -167,7 +168,7 @@ void reject_clutter_components(AnalyticalResult& res, std::span<const Eigen::Vec
     if (!res.pred[i] || res.region[i] < 0) continue;
     const RegionKind k = kinds[std::size_t(res.region[i])];
     const auto root = std::size_t(sets.parent[i]);
-    const float area = points[i].squaredNorm();  // the sensor is the origin
+    const float area = (points[i] - sensor).squaredNorm();
     if (k == RegionKind::BarFace) bar[root] += area;
     else if (k == RegionKind::Other) other[root] += area;
   }
@@ -398,7 +399,7 @@ AnalyticalResult segment_all_rows(const AnalyticalConfig& c, std::span<const Eig
       propagate_votes(c, points, valid, fine, res, vote);
       for (std::size_t i = 0; i < n; ++i)
         if (valid[i] && vote[i] >= 0) res.pred[i] = std::uint8_t(vote[i]);
-      if (c.component_filter) reject_clutter_components(res, points, fine.lists, kinds);
+      if (c.component_filter) reject_clutter_components(res, points, c.normals.viewpoint, fine.lists, kinds);
     }
     lists = std::move(fine.lists);
     res.timings.clusters_ms = ms_since(t);
